@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(viaface VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+# Checks that guard invariants stay on in Release (STYLE.md: programmer errors abort).
+string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+option(VIAFACE_BUILD_TESTS "Build the test suite" ON)
+option(VIAFACE_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET
+  libavformat libavcodec libavutil libswscale libswresample)
+find_package(CLI11 REQUIRED)
+find_package(OpenSSL REQUIRED)
+find_package(CURL REQUIRED)
+
+# Libraries in dependency order; each sees another only through target_link_libraries.
+#   corpus  -> (nothing of ours)   recordings: marker tracks, head motion, audio
+#   render  -> (nothing of ours)   OSMesa renderer, movie muxing, stills
+#   synth   -> corpus, render      face model, faces, the animate pipeline
+#   tools   -> synth               the viaface CLI
+foreach(dir corpus render synth tools)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)  # DEV-GUARD: removed once all exist
+    add_subdirectory(${dir})
+  endif()
+endforeach()
+
+if(VIAFACE_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,31 @@
+// Errors for failures the caller cannot prevent (bad files, bad data): each names the
+// file, the place in it and the cause, so the CLI can print one line and exit 1.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace viaface {
+
+/// An input or environment failure. what() reads "FILE: PLACE: CAUSE" (parts left out
+/// when empty), e.g. "take1.csv: line 12: column 'LLIP.x' is not a number".
+class InputError : public std::runtime_error {
+ public:
+  InputError(std::string file, std::string place, std::string cause);
+  explicit InputError(std::string cause) : InputError("", "", std::move(cause)) {}
+
+  const std::string& file() const { return file_; }
+  const std::string& place() const { return place_; }
+  const std::string& cause() const { return cause_; }
+
+ private:
+  std::string file_, place_, cause_;
+};
+
+/// A usage error: the command line asks for something that cannot be done (exit 2).
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace viaface

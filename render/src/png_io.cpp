@@ -1,0 +1,183 @@
+#include "viaface/render/png_io.h"
+
+extern "C" {
+#include <libavcodec/avcodec.h>
+#include <libavutil/error.h>
+#include <libavutil/frame.h>
+#include <libavutil/imgutils.h>
+#include <libswscale/swscale.h>
+}
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <array>
+#include <cassert>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "viaface/render/render_error.h"
+
+namespace viaface::render {
+
+namespace {
+
+constexpr std::array<std::uint8_t, 8> kPngSignature = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+std::string AvText(int error) {
+  char text[AV_ERROR_MAX_STRING_SIZE] = {};
+  av_strerror(error, text, sizeof text);
+  return text;
+}
+
+[[noreturn]] void Fail(const std::filesystem::path& path, const std::string& place, const std::string& cause) {
+  throw RenderError(path.string() + ": " + place + ": " + cause);
+}
+
+struct CodecContextFree {
+  void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
+};
+struct FrameFree {
+  void operator()(AVFrame* f) const { av_frame_free(&f); }
+};
+struct PacketFree {
+  void operator()(AVPacket* p) const { av_packet_free(&p); }
+};
+struct SwsFree {
+  void operator()(SwsContext* s) const { sws_freeContext(s); }
+};
+using CodecContextPtr = std::unique_ptr<AVCodecContext, CodecContextFree>;
+using FramePtr = std::unique_ptr<AVFrame, FrameFree>;
+using PacketPtr = std::unique_ptr<AVPacket, PacketFree>;
+
+/// Encodes the image into the bytes of a PNG file.
+std::vector<std::uint8_t> EncodePng(const std::filesystem::path& path, const Image& image) {
+  const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_PNG);
+  if (codec == nullptr) Fail(path, "encoding", "this FFmpeg has no PNG encoder");
+  CodecContextPtr context(avcodec_alloc_context3(codec));
+  FramePtr frame(av_frame_alloc());
+  PacketPtr packet(av_packet_alloc());
+  if (!context || !frame || !packet) Fail(path, "encoding", "out of memory");
+  context->width = image.width;
+  context->height = image.height;
+  context->pix_fmt = AV_PIX_FMT_RGB24;
+  context->time_base = {1, 1};
+  if (const int error = avcodec_open2(context.get(), codec, nullptr); error < 0)
+    Fail(path, "encoding", "opening the PNG encoder: " + AvText(error));
+
+  // Wrap the image's rows without copying: RGB24 with a stride of 3 × width.
+  frame->format = AV_PIX_FMT_RGB24;
+  frame->width = image.width;
+  frame->height = image.height;
+  frame->data[0] = const_cast<std::uint8_t*>(image.rgb.data());
+  frame->linesize[0] = 3 * image.width;
+  std::vector<std::uint8_t> bytes;
+  int error = avcodec_send_frame(context.get(), frame.get());
+  if (error >= 0) error = avcodec_send_frame(context.get(), nullptr);  // flush
+  if (error < 0) Fail(path, "encoding", AvText(error));
+  while ((error = avcodec_receive_packet(context.get(), packet.get())) >= 0) {
+    bytes.insert(bytes.end(), packet->data, packet->data + packet->size);
+    av_packet_unref(packet.get());
+  }
+  if (error != AVERROR_EOF) Fail(path, "encoding", AvText(error));
+  if (bytes.empty()) Fail(path, "encoding", "the PNG encoder produced no data");
+  return bytes;
+}
+
+}  // namespace
+
+void WritePng(const std::filesystem::path& path, const Image& image) {
+  assert(image.width > 0 && image.height > 0);
+  assert(image.rgb.size() == std::size_t(3) * image.width * image.height);
+  const std::vector<std::uint8_t> bytes = EncodePng(path, image);
+
+  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
+  std::string temp_name = ".";  // built by appending: GCC 12 gives a false -Wrestrict on a + chain
+  temp_name += path.filename().string();
+  temp_name += ".tmp-XXXXXX";
+  std::string temp = (folder / temp_name).string();
+  const int fd = ::mkstemp(temp.data());
+  if (fd < 0) Fail(path, "creating a temporary file in " + folder.string(), std::strerror(errno));
+  std::size_t written = 0;
+  int write_errno = 0;
+  while (written < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      write_errno = errno;
+      break;
+    }
+    written += std::size_t(n);
+  }
+  // mkstemp makes the file 0600; give it the permissions of any ordinary new file.
+  const mode_t mask = ::umask(0);
+  ::umask(mask);
+  ::fchmod(fd, 0666 & ~mask);
+  if (::close(fd) != 0 && write_errno == 0) write_errno = errno;
+  if (write_errno == 0 && std::rename(temp.c_str(), path.c_str()) != 0) write_errno = errno;
+  if (write_errno != 0) {
+    ::unlink(temp.c_str());
+    Fail(path, "byte " + std::to_string(written), std::strerror(write_errno));
+  }
+}
+
+Image ReadPng(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path, "opening", std::strerror(errno));
+  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) Fail(path, "reading", std::strerror(errno));
+  if (bytes.size() < kPngSignature.size() || !std::equal(kPngSignature.begin(), kPngSignature.end(), bytes.begin()))
+    Fail(path, "byte 0", "not a PNG file (no PNG signature)");
+
+  const AVCodec* codec = avcodec_find_decoder(AV_CODEC_ID_PNG);
+  if (codec == nullptr) Fail(path, "decoding", "this FFmpeg has no PNG decoder");
+  CodecContextPtr context(avcodec_alloc_context3(codec));
+  FramePtr frame(av_frame_alloc());
+  PacketPtr packet(av_packet_alloc());
+  if (!context || !frame || !packet) Fail(path, "decoding", "out of memory");
+  context->thread_count = 1;  // frame threading would delay the one frame we want
+  context->err_recognition = AV_EF_CRCCHECK | AV_EF_EXPLODE | AV_EF_BITSTREAM;  // refuse damaged files
+  if (const int error = avcodec_open2(context.get(), codec, nullptr); error < 0)
+    Fail(path, "decoding", "opening the PNG decoder: " + AvText(error));
+  // One packet holds the whole file; the decoder wants input padding after it.
+  if (const int error = av_new_packet(packet.get(), int(bytes.size())); error < 0)
+    Fail(path, "decoding", AvText(error));
+  std::memcpy(packet->data, bytes.data(), bytes.size());
+  int error = avcodec_send_packet(context.get(), packet.get());
+  if (error >= 0) error = avcodec_send_packet(context.get(), nullptr);
+  if (error < 0) Fail(path, "decoding", AvText(error));
+  error = avcodec_receive_frame(context.get(), frame.get());
+  if (error < 0) Fail(path, "decoding", error == AVERROR_EOF ? "truncated or corrupt PNG (no image)" : AvText(error));
+  if (frame->decode_error_flags != 0 || (frame->flags & AV_FRAME_FLAG_CORRUPT))
+    Fail(path, "decoding", "corrupt PNG data");
+
+  Image image;
+  image.width = frame->width;
+  image.height = frame->height;
+  image.rgb.resize(std::size_t(3) * image.width * image.height);
+  const auto format = AVPixelFormat(frame->format);
+  if (format == AV_PIX_FMT_RGB24) {
+    for (int y = 0; y < image.height; ++y)
+      std::memcpy(image.rgb.data() + std::size_t(3) * image.width * y, frame->data[0] + std::ptrdiff_t(frame->linesize[0]) * y,
+                  std::size_t(3) * image.width);
+    return image;
+  }
+  std::unique_ptr<SwsContext, SwsFree> sws(sws_getContext(image.width, image.height, format, image.width, image.height,
+                                                          AV_PIX_FMT_RGB24, SWS_POINT, nullptr, nullptr, nullptr));
+  if (!sws)
+    Fail(path, "decoding", std::string("cannot convert pixel format ") + std::to_string(format) + " to RGB");
+  std::uint8_t* dst[4] = {image.rgb.data(), nullptr, nullptr, nullptr};
+  int dst_stride[4] = {3 * image.width, 0, 0, 0};
+  sws_scale(sws.get(), frame->data, frame->linesize, 0, image.height, dst, dst_stride);
+  return image;
+}
+
+}  // namespace viaface::render

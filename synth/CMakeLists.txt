@@ -1,0 +1,17 @@
+# synth: face model and estimator, faces (built-in, imported), the animate pipeline.
+file(GLOB SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(synth STATIC ${SYNTH_SOURCES})
+target_include_directories(synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(synth PUBLIC corpus render Eigen3::Eigen
+                            PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto CURL::libcurl Threads::Threads)
+# Where the project's own face data (recipes, marker placements) lives in the source tree;
+# installed copies are looked up beside the binary first.
+# flite: English front end and voice (Debian flite1-dev ships no CMake or pkg-config file).
+find_library(FLITE_LIBRARY flite REQUIRED)
+find_library(FLITE_SLT_LIBRARY flite_cmu_us_slt REQUIRED)
+find_library(FLITE_USENGLISH_LIBRARY flite_usenglish REQUIRED)
+find_library(FLITE_CMULEX_LIBRARY flite_cmulex REQUIRED)
+target_link_libraries(synth PRIVATE ${FLITE_SLT_LIBRARY} ${FLITE_USENGLISH_LIBRARY} ${FLITE_CMULEX_LIBRARY}
+                                    ${FLITE_LIBRARY} m)
+target_compile_definitions(synth PRIVATE VIAFACE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -1,0 +1,79 @@
+// The `animate` pipeline: measured marker trajectories drive the face model, which is
+// rendered offscreen and muxed with the recording's audio (the paper's core path).
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "viaface/corpus/audio.h"
+#include "viaface/corpus/marker_track.h"
+#include "viaface/render/renderer.h"
+#include "viaface/synth/face_model.h"
+
+namespace viaface::synth {
+
+/// What happens to the measured rigid head motion at render time.
+struct HeadMode {
+  enum class Kind { kNatural, kFixed, kScaled } kind = Kind::kNatural;
+  double scale = 1.0;  // kScaled: rotation angle and translation multiplied by this
+};
+/// Parses "natural", "fixed" or "scaled:K" (K ≥ 0); throws UsageError otherwise.
+HeadMode ParseHeadMode(const std::string& text);
+
+struct AnimateOptions {
+  double fps = 60.0;                    // output frame rate; the track is resampled if it differs
+  render::RenderOptions render;         // size, background, view angle, MSAA
+  HeadMode head;
+  /// Audio longer or shorter than the markers by at most this is trimmed or padded with
+  /// silence to the movie's length; a larger mismatch is refused (InputError).
+  double audio_tolerance_s = 0.5;
+  std::vector<std::string> ignore_markers;  // track markers to drop instead of refusing them
+  std::string x264_preset = "veryfast";
+  int crf = 20;
+  std::function<void(int done, int total)> progress;  // called after each frame, may be empty
+};
+
+/// The face track after head-motion removal and registration into the model's frame:
+/// per output frame the face-marker vector (3Mf, NaN gaps), the head pose for rendering,
+/// and how many frames had no face marker at all (those hold the previous shape).
+struct FaceDrive {
+  double fps = 60.0;
+  Eigen::MatrixXd face_markers;                     // F × 3Mf, in the model's marker order
+  std::vector<Eigen::Matrix4f> head_pose;           // F, model frame; identity when fixed
+  int frames_without_markers = 0;
+  bool had_head_markers = false;
+};
+
+/// Maps a measured track onto the model: marker names matched (unknown or missing face
+/// markers refused, naming them), head motion removed by Horn's method against the reference
+/// frame, the head frame registered onto the model's head markers, the track resampled to fps.
+FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& track, const FaceModel& model,
+                           const AnimateOptions& options, const std::string& track_name);
+
+struct AnimateSummary {
+  int frames = 0;
+  double duration_s = 0.0;
+  double audio_adjust_s = 0.0;   // > 0: audio padded by this much; < 0: trimmed
+  int frames_without_markers = 0;
+};
+
+/// Renders the whole movie (.mp4: H.264 + AAC; .mkv: H.264 + PCM) with the audio in the file
+/// at audio_path, or silent when it is empty. Rendering and encoding overlap (the writer
+/// encodes on its own thread).
+AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
+                              const std::optional<std::filesystem::path>& audio_path,
+                              const std::filesystem::path& output, const AnimateOptions& options);
+/// The same with audio already in memory; audio_name names it in errors.
+AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
+                              const std::string& audio_name, const std::filesystem::path& output,
+                              const AnimateOptions& options);
+
+/// Renders the frame at time_s to a PNG still.
+void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s,
+                  const std::filesystem::path& output, const AnimateOptions& options);
+
+}  // namespace viaface::synth

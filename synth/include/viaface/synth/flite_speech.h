@@ -1,0 +1,26 @@
+// English text-to-speech through flite (CMU lexicon, letter-to-sound, duration model):
+// the waveform and the timed phone segments it was made from.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "viaface/corpus/audio.h"
+
+namespace viaface::synth {
+
+struct PhoneSegment {
+  std::string phone;  // flite's phone name (ARPAbet-like, lower case; "pau" for silence)
+  double start_s = 0, end_s = 0;
+};
+
+struct Speech {
+  corpus::Audio audio;               // mono, flite's rate (16 kHz for the slt voice)
+  std::vector<PhoneSegment> phones;  // contiguous, covering the audio
+};
+
+/// Speaks `text` with flite's cmu_us_slt voice. rate: speaking-rate factor (> 1 faster).
+/// Throws InputError when flite produces nothing (e.g. empty text).
+Speech SpeakWithFlite(const std::string& text, double rate = 1.0);
+
+}  // namespace viaface::synth

@@ -1,0 +1,266 @@
+#include "viaface/synth/animate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "viaface/corpus/absolute_orientation.h"
+#include "viaface/corpus/audio.h"
+#include "viaface/corpus/error.h"
+#include "viaface/corpus/head_motion.h"
+#include "viaface/corpus/track_resampling.h"
+#include "viaface/render/movie_writer.h"
+#include "viaface/render/png_io.h"
+
+namespace viaface::synth {
+namespace {
+
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+Eigen::Matrix4f ToMatrix(const corpus::RigidTransform& t) {
+  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
+  m.topLeftCorner<3, 3>() = t.rotation.cast<float>();
+  m.topRightCorner<3, 1>() = t.translation.cast<float>();
+  return m;
+}
+
+// Frame rate as a rational for the encoder: integers exactly, NTSC-style rates as N/1001.
+std::pair<int, int> RateAsRational(double fps) {
+  if (std::abs(fps - std::round(fps)) < 1e-9) return {static_cast<int>(std::lround(fps)), 1};
+  const double ntsc = fps * 1001.0;
+  if (std::abs(ntsc - std::round(ntsc)) < 1e-3 * 1001.0) return {static_cast<int>(std::lround(ntsc)), 1001};
+  return {static_cast<int>(std::lround(fps * 1000.0)), 1000};
+}
+
+// Shapes along the drive: the estimator per frame (gap-aware), holding the last shape
+// through frames where every face marker is missing.
+class ShapeStream {
+ public:
+  ShapeStream(const FaceModel& model, const FaceDrive& drive) : model_(model), drive_(drive) {
+    coeffs_ = Eigen::VectorXd::Zero(model.component_count());
+  }
+  Eigen::Matrix3Xf PositionsAt(int frame) {
+    const Eigen::VectorXd p = drive_.face_markers.row(frame).transpose();
+    const int markers = static_cast<int>(p.size() / 3);
+    std::vector<bool> present(markers);
+    int present_count = 0;
+    for (int m = 0; m < markers; ++m) {
+      present[m] = std::isfinite(p[3 * m]) && std::isfinite(p[3 * m + 1]) && std::isfinite(p[3 * m + 2]);
+      present_count += present[m];
+    }
+    if (present_count == markers) {
+      coeffs_ = model_.CoefficientsFromFaceMarkers(p);
+    } else if (present_count > 0) {
+      coeffs_ = model_.CoefficientsFromFaceMarkers(p, present);
+    }  // else: hold the previous coefficients
+    return model_.RenderPositions(model_.ShapeFromCoefficients(coeffs_));
+  }
+
+ private:
+  const FaceModel& model_;
+  const FaceDrive& drive_;
+  Eigen::VectorXd coeffs_;
+};
+
+}  // namespace
+
+HeadMode ParseHeadMode(const std::string& text) {
+  HeadMode mode;
+  if (text == "natural") return mode;
+  if (text == "fixed") {
+    mode.kind = HeadMode::Kind::kFixed;
+    return mode;
+  }
+  if (text.rfind("scaled:", 0) == 0) {
+    const std::string number = text.substr(7);
+    char* end = nullptr;
+    const double k = std::strtod(number.c_str(), &end);
+    if (!number.empty() && end == number.c_str() + number.size() && std::isfinite(k) && k >= 0.0) {
+      mode.kind = HeadMode::Kind::kScaled;
+      mode.scale = k;
+      return mode;
+    }
+  }
+  throw UsageError("--head '" + text + "': expected natural, fixed or scaled:K with K >= 0");
+}
+
+FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& input, const FaceModel& model, const AnimateOptions& options,
+                           const std::string& track_name) {
+  if (input.frame_count() == 0) throw InputError(track_name, "", "the marker track has no frames");
+  const auto& bindings = model.markers();
+  std::map<std::string, int> model_index;
+  for (int i = 0; i < static_cast<int>(bindings.size()); ++i) model_index[bindings[i].name] = i;
+  const std::set<std::string> ignored(options.ignore_markers.begin(), options.ignore_markers.end());
+
+  // Keep the track's markers that the model knows, with the model's roles.
+  std::vector<int> keep;
+  std::vector<std::string> unknown;
+  for (int m = 0; m < input.marker_count(); ++m) {
+    const auto& name = input.markers[m].name;
+    if (ignored.count(name)) continue;
+    if (model_index.count(name)) keep.push_back(m);
+    else unknown.push_back(name);
+  }
+  if (!unknown.empty()) {
+    std::vector<std::string> known;
+    for (const auto& b : bindings) known.push_back(b.name);
+    throw InputError(track_name, "header",
+                     "unknown marker name" + std::string(unknown.size() > 1 ? "s " : " ") + JoinNames(unknown) +
+                         " (face model '" + model.name() + "' has " + JoinNames(known) +
+                         "); map them to the model's names or drop them with --ignore-markers");
+  }
+  corpus::MarkerTrack track = input.Select(keep);
+  for (auto& info : track.markers) info.role = bindings[model_index[info.name]].role;
+
+  std::vector<std::string> missing;
+  for (int i : model.FaceMarkerIndices())
+    if (track.IndexOf(bindings[i].name) < 0) missing.push_back(bindings[i].name);
+  if (!missing.empty())
+    throw InputError(track_name, "header", "face marker" + std::string(missing.size() > 1 ? "s " : " ") +
+                                               JoinNames(missing) + " missing (the face model '" + model.name() +
+                                               "' needs all of its face markers)");
+
+  if (std::abs(track.rate_hz - options.fps) > 1e-9) track = corpus::ResampleTrack(track, options.fps);
+
+  FaceDrive drive;
+  drive.fps = options.fps;
+  const int frames = track.frame_count();
+  drive.head_pose.assign(frames, Eigen::Matrix4f::Identity());
+
+  const auto head_in_track = track.IndicesWithRole(corpus::MarkerRole::kHead);
+  corpus::MarkerTrack face_frame = track;
+  corpus::RigidTransform to_model;  // identity: markers already in the model's frame
+  if (!head_in_track.empty()) {
+    if (head_in_track.size() < 3)
+      throw InputError(track_name, "header",
+                       "only " + std::to_string(head_in_track.size()) +
+                           " head marker(s); head-motion removal needs at least 3 non-collinear ones");
+    const corpus::HeadMotion motion = corpus::EstimateHeadMotion(track);
+    face_frame = corpus::RemoveHeadMotion(track, motion);
+    // Register the recording's head frame onto the model's head markers.
+    const Eigen::VectorXd rest = model.MarkersOfShape(model.mean());
+    std::vector<int> usable;  // head markers seen in the reference frame
+    for (int h = 0; h < static_cast<int>(head_in_track.size()); ++h)
+      if (motion.reference_head_markers.col(h).allFinite()) usable.push_back(h);
+    Eigen::Matrix3Xd recorded_head(3, usable.size()), model_head(3, usable.size());
+    for (std::size_t u = 0; u < usable.size(); ++u) {
+      recorded_head.col(u) = motion.reference_head_markers.col(usable[u]);
+      model_head.col(u) = rest.segment<3>(3 * model_index[track.markers[head_in_track[usable[u]]].name]);
+    }
+    to_model = corpus::AbsoluteOrientation(recorded_head, model_head);
+    drive.had_head_markers = true;
+    if (options.head.kind != HeadMode::Kind::kFixed) {
+      const double k = options.head.kind == HeadMode::Kind::kScaled ? options.head.scale : 1.0;
+      const Eigen::Matrix4f forward = ToMatrix(to_model);
+      const Eigen::Matrix4f back = forward.inverse();
+      for (int f = 0; f < frames; ++f)
+        drive.head_pose[f] = forward * ToMatrix(corpus::ScaleHeadPose(motion.pose[f], k)) * back;
+    }
+  }
+
+  const auto face = model.FaceMarkerIndices();
+  drive.face_markers.resize(frames, 3 * static_cast<Eigen::Index>(face.size()));
+  for (std::size_t j = 0; j < face.size(); ++j) {
+    const int m = face_frame.IndexOf(bindings[face[j]].name);
+    for (int f = 0; f < frames; ++f) {
+      Eigen::Vector3d p = face_frame.Position(f, m);
+      if (p.allFinite()) p = to_model.rotation * p + to_model.translation;
+      drive.face_markers.row(f).segment<3>(3 * j) = p.transpose();
+    }
+  }
+  for (int f = 0; f < frames; ++f) {
+    bool any = false;
+    for (Eigen::Index c = 0; c < drive.face_markers.cols() && !any; ++c) any = std::isfinite(drive.face_markers(f, c));
+    drive.frames_without_markers += !any;
+  }
+  if (drive.frames_without_markers == frames)
+    throw InputError(track_name, "", "every face marker is missing in every frame");
+  return drive;
+}
+
+AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
+                              const std::optional<std::filesystem::path>& audio_path,
+                              const std::filesystem::path& output, const AnimateOptions& options) {
+  corpus::Audio audio;  // rate 0: no audio stream
+  if (audio_path) audio = corpus::ReadAudio(*audio_path);
+  return AnimateToMovie(model, drive, std::move(audio), audio_path ? audio_path->string() : "", output, options);
+}
+
+AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
+                              const std::string& audio_name, const std::filesystem::path& output,
+                              const AnimateOptions& options) {
+  AnimateSummary summary;
+  summary.frames = static_cast<int>(drive.face_markers.rows());
+  summary.duration_s = summary.frames / drive.fps;
+  summary.frames_without_markers = drive.frames_without_markers;
+
+  // Audio first: a mismatch is refused before anything is rendered or written.
+  const bool has_audio = audio.rate_hz > 0;
+  if (has_audio) {
+    const double difference = audio.duration_s() - summary.duration_s;
+    if (std::abs(difference) > options.audio_tolerance_s) {
+      char message[256];
+      std::snprintf(message, sizeof message,
+                    "audio lasts %.3f s but the markers last %.3f s (%.3f s apart, more than the %.3f s "
+                    "tolerance); trim the recording or raise --audio-tolerance",
+                    audio.duration_s(), summary.duration_s, std::abs(difference), options.audio_tolerance_s);
+      throw InputError(audio_name, "", message);
+    }
+    const auto wanted = static_cast<std::size_t>(std::llround(summary.duration_s * audio.rate_hz));
+    summary.audio_adjust_s = (static_cast<double>(wanted) - static_cast<double>(audio.samples.size())) / audio.rate_hz;
+    audio.samples.resize(wanted, 0.0f);  // pad with silence or trim to the movie's length
+  }
+
+  render::MovieOptions movie;
+  movie.width = options.render.width;
+  movie.height = options.render.height;
+  std::tie(movie.fps_num, movie.fps_den) = RateAsRational(drive.fps);
+  movie.x264_preset = options.x264_preset;
+  movie.crf = options.crf;
+  movie.audio_rate_hz = has_audio ? audio.rate_hz : 0;
+  render::MovieWriter writer(output, movie);
+
+  render::Renderer renderer(model.topology(), options.render);
+  renderer.FrameCamera(model.RenderPositions(model.mean()));
+  ShapeStream shapes(model, drive);
+  std::size_t audio_written = 0;
+  for (int f = 0; f < summary.frames; ++f) {
+    writer.AddFrame(renderer.Render(shapes.PositionsAt(f), drive.head_pose[f]));
+    if (has_audio) {  // the audio of this frame's span, so the muxer never waits long
+      const auto until = std::min(audio.samples.size(),
+                                  static_cast<std::size_t>(std::llround((f + 1) / drive.fps * audio.rate_hz)));
+      if (until > audio_written) writer.AddAudio(audio.samples.data() + audio_written, until - audio_written);
+      audio_written = until;
+    }
+    if (options.progress) options.progress(f + 1, summary.frames);
+  }
+  if (has_audio && audio_written < audio.samples.size())
+    writer.AddAudio(audio.samples.data() + audio_written, audio.samples.size() - audio_written);
+  writer.Finish();
+  return summary;
+}
+
+void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s, const std::filesystem::path& output,
+                  const AnimateOptions& options) {
+  const int frames = static_cast<int>(drive.face_markers.rows());
+  const double duration = frames / drive.fps;
+  if (!(time_s >= 0.0 && time_s <= duration))
+    throw UsageError("--still " + std::to_string(time_s) + ": the markers span 0 to " + std::to_string(duration) + " s");
+  const int frame = std::clamp(static_cast<int>(std::lround(time_s * drive.fps)), 0, frames - 1);
+  render::Renderer renderer(model.topology(), options.render);
+  renderer.FrameCamera(model.RenderPositions(model.mean()));
+  ShapeStream shapes(model, drive);
+  // The estimator is memoryless except for frames without markers: walk back to the last
+  // frame that had any, so a still matches the movie frame exactly.
+  int start = frame;
+  while (start > 0 && !drive.face_markers.row(start).array().isFinite().any()) --start;
+  for (int f = start; f < frame; ++f) shapes.PositionsAt(f);
+  render::WritePng(output, renderer.Render(shapes.PositionsAt(frame), drive.head_pose[frame]));
+}
+
+}  // namespace viaface::synth

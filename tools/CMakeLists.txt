@@ -1,0 +1,11 @@
+# The viaface CLI: parse, call synth, report. Errors are caught once, in main.cpp.
+add_executable(viaface
+  main.cpp
+  progress.cpp
+  command_animate.cpp
+  command_face.cpp
+  command_assets.cpp
+  command_bench.cpp
+  command_demo.cpp)
+target_link_libraries(viaface PRIVATE synth CLI11::CLI11)
+set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

@@ -1,0 +1,120 @@
+// viaface animate: measured marker trajectories (+ the recording's audio) → movie or still.
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "progress.h"
+#include "viaface/corpus/error.h"
+#include "viaface/corpus/marker_csv.h"
+#include "viaface/synth/animate.h"
+#include "viaface/synth/face_catalog.h"
+
+namespace viaface::tools {
+
+void ParseSize(const std::string& text, int& width, int& height) {
+  int w = 0, h = 0;
+  char x = 0, extra = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) != 3 || (x != 'x' && x != 'X') || w < 16 ||
+      h < 16 || w > 7680 || h > 4320 || w % 2 || h % 2)
+    throw UsageError("--size '" + text + "': expected WxH with even sizes from 16x16 to 7680x4320, e.g. 640x480");
+  width = w;
+  height = h;
+}
+
+namespace {
+
+struct AnimateArgs {
+  std::string markers, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
+  std::vector<std::string> head_markers, ignore_markers;
+  double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
+  int samples = 4, crf = 20;
+  std::string preset = "veryfast";
+  bool no_audio = false;
+};
+
+void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
+  synth::AnimateOptions options;
+  options.fps = args.fps;
+  ParseSize(args.size, options.render.width, options.render.height);
+  if (std::sscanf(args.view.c_str(), "%f,%f", &options.render.yaw_deg, &options.render.pitch_deg) != 2)
+    throw UsageError("--view '" + args.view + "': expected YAW,PITCH in degrees, e.g. 30,0");
+  options.render.samples = args.samples;
+  options.head = synth::ParseHeadMode(args.head);
+  options.audio_tolerance_s = args.audio_tolerance_s;
+  options.ignore_markers = args.ignore_markers;
+  options.x264_preset = args.preset;
+  options.crf = args.crf;
+  if (args.audio.empty() && !args.no_audio)
+    throw UsageError("animate needs --audio FILE (or --no-audio for a silent movie)");
+
+  corpus::MarkerCsvOptions csv;
+  csv.head_markers = args.head_markers;
+  const corpus::MarkerTrack track = corpus::ReadMarkerCsv(args.markers, csv);
+  const auto model_path = synth::ResolveFaceModel(args.face, {});
+  const synth::FaceModel model = synth::FaceModel::Load(model_path);
+  const synth::FaceDrive drive = synth::PrepareFaceDrive(track, model, options, args.markers);
+
+  if (args.still_s >= 0.0) {
+    synth::AnimateStill(model, drive, args.still_s, args.output, options);
+    if (!global.quiet) std::fprintf(stderr, "viaface: wrote %s (frame at %.3f s)\n", args.output.c_str(), args.still_s);
+    return;
+  }
+  Progress progress("animate", global.quiet);
+  options.progress = [&](int done, int total) { progress.Update(done, total); };
+  std::optional<std::filesystem::path> audio;
+  if (!args.no_audio) audio = args.audio;
+  const auto summary = synth::AnimateToMovie(model, drive, audio, args.output, options);
+  progress.Done();
+  if (!global.quiet) {
+    std::fprintf(stderr, "viaface: wrote %s: %d frames, %.3f s at %g fps, face '%s'", args.output.c_str(),
+                 summary.frames, summary.duration_s, args.fps, model.name().c_str());
+    if (summary.audio_adjust_s > 0) std::fprintf(stderr, ", audio padded by %.3f s", summary.audio_adjust_s);
+    if (summary.audio_adjust_s < 0) std::fprintf(stderr, ", audio trimmed by %.3f s", -summary.audio_adjust_s);
+    if (summary.frames_without_markers)
+      std::fprintf(stderr, ", %d frames without any face marker held the previous shape", summary.frames_without_markers);
+    std::fprintf(stderr, "\n");
+  }
+}
+
+}  // namespace
+
+void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
+  auto args = std::make_shared<AnimateArgs>();
+  auto* cmd = app.add_subcommand("animate",
+                                 "Drive the face from measured marker trajectories and mux the recording's audio.\n"
+                                 "Example: viaface animate --markers take1.csv --audio take1.wav -o take1.mp4\n"
+                                 "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png");
+  cmd->add_option("--markers", args->markers, "Marker CSV: time_s, then NAME.x,NAME.y,NAME.z in mm per marker")
+      ->required();
+  cmd->add_option("--audio", args->audio, "The recording's audio (WAV, FLAC, ...)");
+  cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");
+  cmd->add_option("--face", args->face, "Face: auto, builtin, ict, makehuman, or a .vfm model file")
+      ->capture_default_str();
+  cmd->add_option("--head", args->head, "Head motion: natural, fixed, or scaled:K")->capture_default_str();
+  cmd->add_option("--head-markers", args->head_markers, "Names of head markers (if the CSV header does not say)")
+      ->delimiter(',');
+  cmd->add_option("--ignore-markers", args->ignore_markers, "Track markers to drop (comma-separated)")->delimiter(',');
+  cmd->add_option("--fps", args->fps, "Frame rate; the trajectories are resampled if it differs")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 240.0));
+  cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
+  cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees")->capture_default_str();
+  cmd->add_option("--samples", args->samples, "MSAA samples per pixel (1 = off)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
+  cmd->add_option("--audio-tolerance", args->audio_tolerance_s,
+                  "Audio up to this many seconds longer or shorter than the markers is trimmed or padded with "
+                  "silence; more is refused")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 3600.0));
+  cmd->add_option("--preset", args->preset, "x264 preset")->capture_default_str();
+  cmd->add_option("--crf", args->crf, "x264 constant rate factor (lower = better)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 51));
+  cmd->add_option("--still", args->still_s, "Write the frame at this time (s) as a PNG instead of a movie");
+  cmd->add_option("-o,--output", args->output, "Output: .mp4 (H.264 + AAC), .mkv (H.264 + PCM), or .png with --still")
+      ->required();
+  cmd->callback([args, &global] { RunAnimate(*args, global); });
+}
+
+}  // namespace viaface::tools

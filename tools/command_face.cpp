@@ -1,0 +1,123 @@
+// viaface face build | info | pose: make face-model files, describe them, pose them.
+#include <cstdio>
+#include <memory>
+
+#include "commands.h"
+#include "viaface/corpus/error.h"
+#include "viaface/corpus/marker_csv.h"
+#include "viaface/synth/builtin_head.h"
+#include "viaface/synth/face_catalog.h"
+#include "viaface/synth/face_model.h"
+#include "viaface/synth/posture_sequence.h"
+#include "viaface/synth/posture_set_import.h"
+
+namespace viaface::tools {
+namespace {
+
+struct BuildArgs {
+  bool builtin = false;
+  std::string recipe, postures, assets, output, estimator = "ridge";
+  int components = -1;
+  double ridge = -1.0;
+};
+
+void RunBuild(const BuildArgs& args, const GlobalOptions& global) {
+  const int sources = int(args.builtin) + int(!args.recipe.empty()) + int(!args.postures.empty());
+  if (sources != 1) throw UsageError("face build needs exactly one of --builtin, --recipe, --postures");
+  synth::FaceModelBuildOptions options;
+  options.components = args.components;
+  if (args.estimator == "ridge") options.estimator = synth::EstimatorKind::kRidge;
+  else if (args.estimator == "pinv") options.estimator = synth::EstimatorKind::kPseudoInverse;
+  else throw UsageError("--estimator '" + args.estimator + "': expected ridge or pinv");
+  if (args.ridge >= 0.0) options.ridge_relative = args.ridge;
+
+  synth::FaceModelSource source;
+  if (args.builtin) source = synth::MakeBuiltinHeadSource();
+  else if (!args.recipe.empty()) source = synth::LoadRigFace(args.recipe, synth::FindAssetsDir(args.assets));
+  else source = synth::ImportPostureSet(args.postures);
+  const synth::FaceModel model = synth::FaceModel::Build(std::move(source), options);
+  model.Save(args.output);
+  if (!global.quiet) {
+    const Eigen::VectorXd share = model.VarianceExplained();
+    std::fprintf(stderr, "viaface: wrote %s: face '%s', %d vertices, %d postures, %d components (first %d: %.3f %% of variance)\n",
+                 args.output.c_str(), model.name().c_str(), model.vertex_count(), model.posture_count(),
+                 model.component_count(), std::min(5, model.component_count()),
+                 100.0 * share.head(std::min<Eigen::Index>(5, share.size())).sum());
+  }
+}
+
+struct PoseArgs {
+  std::string face = "auto", sequence = "relaxed:0.3,a:0.4,relaxed:0.3,open:0.5,u:0.4,i:0.4,relaxed:0.3", output;
+  synth::PostureSequenceOptions options;
+};
+
+void RunPose(const PoseArgs& args, const GlobalOptions& global) {
+  const auto holds = synth::ParsePostureSequence(args.sequence);
+  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  const corpus::MarkerTrack track = synth::PoseThroughPostures(model, holds, args.options);
+  corpus::WriteMarkerCsv(args.output, track);
+  if (!global.quiet)
+    std::fprintf(stderr, "viaface: wrote %s: %d frames at %g Hz, %d markers of face '%s'\n", args.output.c_str(),
+                 track.frame_count(), track.rate_hz, track.marker_count(), model.name().c_str());
+}
+
+}  // namespace
+
+void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
+  auto* face = app.add_subcommand("face", "Face models: build, describe, pose")->require_subcommand(1);
+
+  auto build = std::make_shared<BuildArgs>();
+  auto* b = face->add_subcommand(
+      "build",
+      "Build a face-model file (mean + principal components of 8 key postures, markers, estimator).\n"
+      "Example: viaface face build --builtin -o builtin.vfm\n"
+      "         viaface face build --recipe ict --assets ../shared/data -o ict.vfm\n"
+      "         viaface face build --postures my-scans/ -o mine.vfm   (postures.json + OBJs + markers.json)");
+  b->add_flag("--builtin", build->builtin, "The generated built-in head");
+  b->add_option("--recipe", build->recipe, "A blendshape rig recipe: ict, makehuman, or a recipe JSON file");
+  b->add_option("--postures", build->postures, "A folder of posture OBJs with postures.json and markers.json");
+  b->add_option("--assets", build->assets, "Third-party data folder (default: $VIAFACE_ASSETS, then the user data dir)");
+  b->add_option("--components", build->components, "Principal components to keep (-1: all non-zero)")
+      ->capture_default_str();
+  b->add_option("--estimator", build->estimator, "Marker estimator: ridge or pinv")->capture_default_str();
+  b->add_option("--ridge", build->ridge, "Ridge strength relative to the largest eigenvalue of P0 P0^T");
+  b->add_option("-o,--output", build->output, "Face-model file to write (.vfm)")->required();
+  b->callback([build, &global] { RunBuild(*build, global); });
+
+  auto info_model = std::make_shared<std::string>();
+  auto* i = face->add_subcommand("info",
+                                 "Print a face model's components, variance explained and markers.\n"
+                                 "Example: viaface face info builtin    (or a .vfm file)");
+  i->add_option("MODEL", *info_model, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
+  i->callback([info_model] {
+    const auto model = synth::FaceModel::Load(synth::ResolveFaceModel(*info_model, {}));
+    std::fputs(synth::DescribeFaceModel(model).c_str(), stdout);
+  });
+
+  auto pose = std::make_shared<PoseArgs>();
+  auto* p = face->add_subcommand(
+      "pose",
+      "Write a marker track (CSV) of the face moving through its postures: fixtures and demos.\n"
+      "Example: viaface face pose --face builtin --sequence relaxed:0.3,a:0.4,open:0.5 --head-sway 2 -o poses.csv");
+  p->add_option("--face", pose->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->capture_default_str();
+  p->add_option("--sequence", pose->sequence, "POSTURE:SECONDS,... (postures: a i u e o open relaxed clenched)")
+      ->capture_default_str();
+  p->add_option("--rate", pose->options.rate_hz, "Sampling rate (Hz)")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+  p->add_option("--transition", pose->options.transition_s, "Minimum-jerk transition between postures (s)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 10.0));
+  p->add_option("--head-sway", pose->options.head_sway_deg, "Rigid head motion amplitude (degrees)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 45.0));
+  p->add_option("--head-sway-mm", pose->options.head_sway_mm, "Rigid head translation amplitude (mm)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 500.0));
+  p->add_option("--noise", pose->options.noise_mm, "Gaussian measurement noise (mm)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 100.0));
+  p->add_option("--seed", pose->options.seed, "Noise seed")->capture_default_str();
+  p->add_option("-o,--output", pose->output, "Marker CSV to write")->required();
+  p->callback([pose, &global] { RunPose(*pose, global); });
+}
+
+}  // namespace viaface::tools

@@ -1,0 +1,22 @@
+// Subcommand registration for the viaface CLI; each file adds one command group.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace viaface::tools {
+
+/// Options every subcommand shares.
+struct GlobalOptions {
+  bool quiet = false;
+};
+
+void AddAnimateCommand(CLI::App& app, const GlobalOptions& global);
+void AddFaceCommands(CLI::App& app, const GlobalOptions& global);
+void AddAssetsCommands(CLI::App& app, const GlobalOptions& global);
+void AddBenchCommands(CLI::App& app, const GlobalOptions& global);
+void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
+
+/// Parses "640x480"; throws UsageError.
+void ParseSize(const std::string& text, int& width, int& height);
+
+}  // namespace viaface::tools

@@ -1,0 +1,23 @@
+// A one-line progress bar on stderr, drawn only when stderr is a terminal and not --quiet.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace viaface::tools {
+
+class Progress {
+ public:
+  Progress(std::string label, bool quiet);
+  ~Progress();
+  void Update(long done, long total);
+  void Done();
+
+ private:
+  std::string label_;
+  bool enabled_;
+  bool drawn_ = false;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+}  // namespace viaface::tools
