@@ -31,11 +31,10 @@ find_package(CURL REQUIRED)
 #   render  -> (nothing of ours)   OSMesa renderer, movie muxing, stills
 #   synth   -> corpus, render      face model, faces, the animate pipeline
 #   tools   -> synth               the viaface CLI
-foreach(dir corpus render synth tools)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)  # DEV-GUARD: removed once all exist
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(corpus)
+add_subdirectory(render)
+add_subdirectory(synth)
+add_subdirectory(tools)
 
 if(VIAFACE_BUILD_TESTS)
   enable_testing()

@@ -3,8 +3,7 @@
 add_library(viaface_test_common INTERFACE)
 target_include_directories(viaface_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
-foreach(dir corpus render synth cli)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)  # DEV-GUARD
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+add_subdirectory(corpus)
+add_subdirectory(render)
+add_subdirectory(synth)
+add_subdirectory(cli)

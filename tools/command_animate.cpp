@@ -1,4 +1,5 @@
 // viaface animate: measured marker trajectories (+ the recording's audio) → movie or still.
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -21,13 +22,27 @@ void ParseSize(const std::string& text, int& width, int& height) {
   height = h;
 }
 
+Eigen::Vector3f ParseColour(const std::string& text) {
+  unsigned rgb = 0;
+  char extra = 0;
+  if (text.size() != 7 || std::sscanf(text.c_str(), "#%6x%c", &rgb, &extra) != 1)
+    throw UsageError("--background '" + text + "': expected #RRGGBB, e.g. #7a808a");
+  Eigen::Vector3f linear;
+  for (int c = 0; c < 3; ++c) {  // sRGB → linear (IEC 61966-2-1), since the renderer shades in linear RGB
+    const float v = ((rgb >> (16 - 8 * c)) & 0xff) / 255.0f;
+    linear[c] = v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+  }
+  return linear;
+}
+
 namespace {
 
 struct AnimateArgs {
   std::string markers, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
+  std::string background = "#7a808a";
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
-  int samples = 4, crf = 20;
+  int samples = 0, crf = 20;  // samples 0: 4 for a still, 1 for a movie
   std::string preset = "veryfast";
   bool no_audio = false;
 };
@@ -38,7 +53,9 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   ParseSize(args.size, options.render.width, options.render.height);
   if (std::sscanf(args.view.c_str(), "%f,%f", &options.render.yaw_deg, &options.render.pitch_deg) != 2)
     throw UsageError("--view '" + args.view + "': expected YAW,PITCH in degrees, e.g. 30,0");
-  options.render.samples = args.samples;
+  // MSAA costs about 4x per frame on llvmpipe: movies default to 1 sample, stills to 4.
+  options.render.samples = args.samples > 0 ? args.samples : (args.still_s >= 0.0 ? 4 : 1);
+  options.render.background = ParseColour(args.background);
   options.head = synth::ParseHeadMode(args.head);
   options.audio_tolerance_s = args.audio_tolerance_s;
   options.ignore_markers = args.ignore_markers;
@@ -99,8 +116,8 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
   cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees")->capture_default_str();
-  cmd->add_option("--samples", args->samples, "MSAA samples per pixel (1 = off)")
-      ->capture_default_str()
+  cmd->add_option("--background", args->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();
+  cmd->add_option("--samples", args->samples, "MSAA samples per pixel (1 = off; default 1 for movies, 4 for stills)")
       ->check(CLI::Range(1, 16));
   cmd->add_option("--audio-tolerance", args->audio_tolerance_s,
                   "Audio up to this many seconds longer or shorter than the markers is trimmed or padded with "

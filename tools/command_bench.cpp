@@ -39,7 +39,7 @@ struct BenchArgs {
   std::vector<std::string> faces{"builtin", "ict"};
   int frames = 600;
   std::string size = "640x480";
-  int samples = 4;
+  int samples = 1;
   std::string preset = "veryfast";
 };
 
@@ -49,6 +49,7 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
   options.render.samples = args.samples;
   options.x264_preset = args.preset;
   std::printf("machine: %s\n", MachineDescription().c_str());
+  bool printed_gl = false;
   std::printf("size %dx%d, %d fps, MSAA %d, x264 %s, %d frames per run\n", options.render.width,
               options.render.height, 60, args.samples, args.preset.c_str(), args.frames);
   std::printf("%-10s %9s %10s %14s %16s\n", "face", "vertices", "triangles", "render fps", "render+enc fps");
@@ -81,6 +82,8 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
 
     render::Renderer renderer(model.topology(), options.render);
     renderer.FrameCamera(model.RenderPositions(model.mean()));
+    if (!printed_gl) std::printf("OpenGL: %s\n", renderer.GlDescription().c_str());
+    printed_gl = true;
     renderer.Render(positions[0]);  // warm up: shader compilation, first allocation
     const auto start = std::chrono::steady_clock::now();
     for (int f = 0; f < args.frames; ++f) renderer.Render(positions[f % positions.size()]);

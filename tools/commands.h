@@ -2,6 +2,8 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <string>
 
 namespace viaface::tools {
 
@@ -16,6 +18,8 @@ void AddAssetsCommands(CLI::App& app, const GlobalOptions& global);
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global);
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
 
+/// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
+Eigen::Vector3f ParseColour(const std::string& text);
 /// Parses "640x480"; throws UsageError.
 void ParseSize(const std::string& text, int& width, int& height);
 

@@ -105,7 +105,11 @@ AssetsStatus CheckAssets(const std::filesystem::path& dir, const std::vector<std
   AssetsStatus status;
   status.dir = dir;
   for (const auto& name : manifest.sets())
-    if (Wanted(only, name)) status.sets.push_back({.name = name});
+    if (Wanted(only, name)) {
+      AssetSetStatus set;
+      set.name = name;
+      status.sets.push_back(std::move(set));
+    }
   for (const auto& file : manifest.files) {
     if (!Wanted(only, file.set)) continue;
     AssetSetStatus& set = *std::find_if(status.sets.begin(), status.sets.end(), [&](const auto& s) { return s.name == file.set; });

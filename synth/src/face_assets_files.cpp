@@ -3,7 +3,6 @@
 #include <openssl/evp.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -24,13 +23,6 @@ std::string ReadWholeFile(const std::filesystem::path& path) {
   while ((n = std::fread(buffer, 1, sizeof buffer, file.get())) > 0) bytes.append(buffer, n);
   if (std::ferror(file.get())) throw InputError(path.string(), "", "read error");
   return bytes;
-}
-
-std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path) {
-  static std::atomic<int> counter{0};
-  auto name = "." + path.filename().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-              std::to_string(counter.fetch_add(1));
-  return path.parent_path() / name;
 }
 
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes) {

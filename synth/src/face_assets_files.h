@@ -11,12 +11,9 @@ namespace viaface::synth::detail {
 /// The whole file as bytes; throws InputError(file, "", cause) when it cannot be read.
 std::string ReadWholeFile(const std::filesystem::path& path);
 
-/// Writes bytes to a temporary file beside `path`, then renames it over `path`: a failure
-/// never leaves a partial file and never destroys an existing one. Throws InputError.
+/// Writes bytes to a temporary file beside `path` (corpus::AtomicOutputFile), then renames it
+/// over `path`: a failure never leaves a partial file nor destroys an existing one. Throws InputError.
 void WriteFileAtomically(const std::filesystem::path& path, std::string_view bytes);
-
-/// A unique temporary name beside `path` (same folder, so rename is atomic).
-std::filesystem::path TemporaryPathBeside(const std::filesystem::path& path);
 
 /// Lower-case hex SHA-256 of bytes / of a file's contents (OpenSSL EVP).
 std::string Sha256Hex(std::string_view bytes);

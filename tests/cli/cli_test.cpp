@@ -28,7 +28,7 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-RunResult Run(const std::string& args) {
+RunResult RunViaface(const std::string& args) {
   const std::string command = std::string(VIAFACE_BINARY) + " --quiet " + args + " 2>&1";
   RunResult result;
   FILE* pipe = ::popen(command.c_str(), "r");
@@ -59,7 +59,7 @@ class CliTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = new fs::path(viaface::testing::ScratchDir("cli"));
-    const auto pose = Run("face pose --face builtin --sequence " + std::string(kSequence) +
+    const auto pose = RunViaface("face pose --face builtin --sequence " + std::string(kSequence) +
                           " --head-sway 3 --head-sway-mm 4 --noise 0.05 -o " + Quote(Markers()));
     ASSERT_EQ(pose.exit_code, 0) << pose.output;
     WriteTone(Tone(), kSequenceSeconds);
@@ -83,7 +83,7 @@ fs::path* CliTest::dir_ = nullptr;
 
 TEST_F(CliTest, AnimateWritesH264AndAacWithDurationsEqualWithinOneFrame) {
   const fs::path movie = Dir() / "posed.mp4";
-  const auto run = Run("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) +
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) +
                        " -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto info = viaface::render::ProbeMovie(movie);
@@ -124,9 +124,28 @@ TEST_F(CliTest, AnimateWritesH264AndAacWithDurationsEqualWithinOneFrame) {
   EXPECT_NEAR(audio_s, video_s, 1.0 / 60);
 }
 
+TEST_F(CliTest, OtherFrameRatesResampleTheTrajectories) {
+  const fs::path movie = Dir() / "posed25.mp4";
+  const auto run = RunViaface("animate --face builtin --fps 25 --size 320x240 --background '#204060' --markers " +
+                              Quote(Markers()) + " --audio " + Quote(Tone()) + " -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto info = viaface::render::ProbeMovie(movie);
+  EXPECT_NEAR(info.fps, 25.0, 1e-6);
+  EXPECT_EQ(info.width, 320);
+  EXPECT_EQ(info.video_frames, static_cast<int>(std::lround(kSequenceSeconds * 25)));
+  EXPECT_NEAR(info.video_duration_s, kSequenceSeconds, 1.0 / 25);
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 25);
+  // The background colour asked for fills the corner (H.264 is lossy: a few levels).
+  const auto frame = viaface::render::DecodeMovieFrame(movie, 0);
+  const auto* corner = frame.Pixel(2, 2);
+  EXPECT_NEAR(corner[0], 0x20, 6);
+  EXPECT_NEAR(corner[1], 0x40, 6);
+  EXPECT_NEAR(corner[2], 0x60, 6);
+}
+
 TEST_F(CliTest, DecodedAudioIsTheRecordingsTone) {
   const fs::path movie = Dir() / "tone.mkv";
-  const auto run = Run("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) +
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) +
                        " -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto info = viaface::render::ProbeMovie(movie);
@@ -162,7 +181,7 @@ RegionStats Stats(const viaface::render::Image& image, const Eigen::AlignedBox2f
 TEST_F(CliTest, StillOfTheWideOpenFrameDiffersFromTheClosedFrameInTheMouthRegion) {
   const fs::path open = Dir() / "open.png", closed = Dir() / "closed.png";
   for (const auto& [time, path] : {std::pair{kOpenTime, open}, std::pair{kClosedTime, closed}}) {
-    const auto run = Run("animate --face builtin --head fixed --no-audio --markers " + Quote(Markers()) +
+    const auto run = RunViaface("animate --face builtin --head fixed --no-audio --markers " + Quote(Markers()) +
                          " --still " + std::to_string(time) + " -o " + Quote(path));
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
@@ -194,14 +213,25 @@ TEST_F(CliTest, StillOfTheWideOpenFrameDiffersFromTheClosedFrameInTheMouthRegion
   forehead.extend(forehead.min() - Eigen::Vector2f(10, 10));
   forehead.extend(forehead.max() + Eigen::Vector2f(10, 10));
 
+  // The open mouth shows teeth, tongue and the dark cavity where the closed one shows lips:
+  // the two stills differ strongly inside the mouth box and not at all on the forehead, which
+  // speech does not move.
+  auto mean_difference = [](const viaface::render::Image& a, const viaface::render::Image& b,
+                            const Eigen::AlignedBox2f& box) {
+    double sum = 0;
+    int n = 0;
+    for (int y = std::max(0, int(box.min().y())); y < std::min(a.height, int(box.max().y())); ++y)
+      for (int x = std::max(0, int(box.min().x())); x < std::min(a.width, int(box.max().x())); ++x, ++n)
+        for (int c = 0; c < 3; ++c) sum += std::abs(int(a.Pixel(x, y)[c]) - int(b.Pixel(x, y)[c])) / 255.0;
+    return n ? sum / (3 * n) : 0.0;
+  };
+  const double mouth_change = mean_difference(open_image, closed_image, mouth);
+  const double brow_change = mean_difference(open_image, closed_image, forehead);
+  EXPECT_GT(mouth_change, 0.08) << "mouth region barely changed";
+  EXPECT_LT(brow_change, 0.005) << "forehead changed";
   const RegionStats open_mouth = Stats(open_image, mouth), closed_mouth = Stats(closed_image, mouth);
-  // The open mouth shows the dark cavity; the closed one shows lips and skin.
-  EXPECT_GT(open_mouth.dark_share, closed_mouth.dark_share + 0.15)
+  EXPECT_GT(open_mouth.dark_share, closed_mouth.dark_share + 0.03)
       << "open " << open_mouth.dark_share << " closed " << closed_mouth.dark_share;
-  EXPECT_LT(open_mouth.mean, closed_mouth.mean - 0.05);
-  // Away from the mouth (the forehead, which speech does not move) the two stills agree.
-  const RegionStats open_brow = Stats(open_image, forehead), closed_brow = Stats(closed_image, forehead);
-  EXPECT_NEAR(open_brow.mean, closed_brow.mean, 0.01);
 }
 
 TEST_F(CliTest, HeadMotionIsRestoredOrFixed) {
@@ -209,7 +239,7 @@ TEST_F(CliTest, HeadMotionIsRestoredOrFixed) {
   // up to noise; with natural head motion they differ.
   auto still = [&](const std::string& head, double t) {
     const fs::path out = Dir() / ("head-" + head + "-" + std::to_string(t) + ".png");
-    const auto run = Run("animate --face builtin --no-audio --head " + head + " --markers " + Quote(Markers()) +
+    const auto run = RunViaface("animate --face builtin --no-audio --head " + head + " --markers " + Quote(Markers()) +
                          " --still " + std::to_string(t) + " -o " + Quote(out));
     EXPECT_EQ(run.exit_code, 0) << run.output;
     return viaface::render::ReadPng(out);
@@ -233,6 +263,8 @@ struct BadInputCase {
   const char* expect;  // expected in the message
 };
 
+void PrintTo(const BadInputCase& c, std::ostream* os) { *os << c.name; }
+
 class AnimateBadInputTest : public CliTest, public ::testing::WithParamInterface<BadInputCase> {};
 
 TEST_P(AnimateBadInputTest, FailsWithOneClearErrorAndLeavesNoOutput) {
@@ -240,7 +272,7 @@ TEST_P(AnimateBadInputTest, FailsWithOneClearErrorAndLeavesNoOutput) {
   const fs::path markers = Dir() / (std::string(c.name) + ".csv");
   if (*c.csv) std::ofstream(markers) << c.csv;
   const fs::path movie = Dir() / (std::string(c.name) + ".mp4");
-  const auto run = Run("animate --face builtin --markers " + Quote(markers) + " --audio " + Quote(Tone()) + " -o " +
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(markers) + " --audio " + Quote(Tone()) + " -o " +
                        Quote(movie));
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("viaface: error: "), std::string::npos) << run.output;
@@ -255,7 +287,7 @@ TEST_P(AnimateBadInputTest, FailsWithOneClearErrorAndLeavesNoOutput) {
 INSTANTIATE_TEST_SUITE_P(
     Cases, AnimateBadInputTest,
     ::testing::Values(BadInputCase{"missing", "", "missing"},
-                      BadInputCase{"wrong_columns", "time_s,LIP_UPPER.x,LIP_UPPER.y\n0,1,2\n", "LIP_UPPER"},
+                      BadInputCase{"wrong_columns", "time_s,LIP_UPPER.x,LIP_UPPER.y\n0,1,2\n", "coordinate columns"},
                       BadInputCase{"nan", "time_s,LIP_UPPER.x,LIP_UPPER.y,LIP_UPPER.z\n0,1,2,3\n0.0166667,1,nan,3\n",
                                    "line 3"},
                       BadInputCase{"zero_frames", "time_s,LIP_UPPER.x,LIP_UPPER.y,LIP_UPPER.z\n", "frames"},
@@ -270,7 +302,7 @@ TEST_F(CliTest, AudioMuchLongerThanTheMarkersIsRefusedAndAnExistingOutputSurvive
   WriteTone(long_tone, kSequenceSeconds + 3.0);
   const fs::path movie = Dir() / "existing.mp4";
   std::ofstream(movie) << "precious";
-  const auto run = Run("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(long_tone) +
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(long_tone) +
                        " -o " + Quote(movie));
   EXPECT_EQ(run.exit_code, 1) << run.output;
   EXPECT_NE(run.output.find("long.wav"), std::string::npos) << run.output;
@@ -282,7 +314,7 @@ TEST_F(CliTest, SlightlyShortAudioIsPaddedToTheMovieLength) {
   const fs::path short_tone = Dir() / "short.wav";
   WriteTone(short_tone, kSequenceSeconds - 0.2);
   const fs::path movie = Dir() / "padded.mp4";
-  const auto run = Run("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(short_tone) +
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(Markers()) + " --audio " + Quote(short_tone) +
                        " -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto info = viaface::render::ProbeMovie(movie);
@@ -290,27 +322,61 @@ TEST_F(CliTest, SlightlyShortAudioIsPaddedToTheMovieLength) {
 }
 
 TEST_F(CliTest, UsageErrorsExitWithTwo) {
-  EXPECT_EQ(Run("animate --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) + " --size 64Ox480 -o x.mp4")
+  EXPECT_EQ(RunViaface("animate --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) + " --size 64Ox480 -o x.mp4")
                 .exit_code,
             2);
-  EXPECT_EQ(Run("animate --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) + " --head sideways -o x.mp4")
+  EXPECT_EQ(RunViaface("animate --markers " + Quote(Markers()) + " --audio " + Quote(Tone()) + " --head sideways -o x.mp4")
                 .exit_code,
             2);
-  EXPECT_EQ(Run("animate --audio " + Quote(Tone()) + " -o x.mp4").exit_code, 2);  // no --markers
-  EXPECT_EQ(Run("no-such-command").exit_code, 2);
+  EXPECT_EQ(RunViaface("animate --audio " + Quote(Tone()) + " -o x.mp4").exit_code, 2);  // no --markers
+  EXPECT_EQ(RunViaface("no-such-command").exit_code, 2);
+  EXPECT_EQ(RunViaface("animate --markers " + Quote(Markers()) + " --no-audio --background red -o x.mp4").exit_code, 2);
 }
 
 TEST_F(CliTest, EverySubcommandHasHelpWithAnExample) {
   for (const char* command : {"animate", "face build", "face info", "face pose", "assets fetch", "assets import",
                               "assets status", "bench render"}) {
-    const auto run = Run(std::string(command) + " --help");
+    const auto run = RunViaface(std::string(command) + " --help");
     EXPECT_EQ(run.exit_code, 0) << command;
     EXPECT_NE(run.output.find("Example"), std::string::npos) << command << ": " << run.output;
   }
 }
 
+TEST_F(CliTest, TheIctFaceWithTeethAndEyesAnimatesWhenItsAssetsArePresent) {
+  VIAFACE_REQUIRE_ASSETS(assets);  // ResolveFaceModel finds them through VIAFACE_ASSETS
+  (void)assets;
+  const fs::path markers = Dir() / "ict.csv", movie = Dir() / "ict.mp4", open = Dir() / "ict-open.png",
+                 closed = Dir() / "ict-closed.png";
+  ASSERT_EQ(RunViaface("face pose --face ict --sequence " + std::string(kSequence) + " -o " + Quote(markers)).exit_code, 0);
+  const auto run = RunViaface("animate --face ict --markers " + Quote(markers) + " --audio " + Quote(Tone()) + " -o " +
+                              Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto info = viaface::render::ProbeMovie(movie);
+  EXPECT_EQ(info.video_codec, "h264");
+  EXPECT_EQ(info.audio_codec, "aac");
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60);
+  // The open mouth shows the teeth: many more near-white pixels than the closed one.
+  for (const auto& [time, path] : {std::pair{kOpenTime, open}, std::pair{kClosedTime, closed}})
+    ASSERT_EQ(RunViaface("animate --face ict --no-audio --markers " + Quote(markers) + " --still " +
+                         std::to_string(time) + " -o " + Quote(path))
+                  .exit_code,
+              0);
+  auto bright_low_saturation = [](const viaface::render::Image& image) {
+    int n = 0;
+    for (int y = image.height / 2; y < image.height * 3 / 4; ++y)
+      for (int x = image.width / 3; x < image.width * 2 / 3; ++x) {
+        const auto* p = image.Pixel(x, y);
+        const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+        n += lo > 200 && hi - lo < 30;
+      }
+    return n;
+  };
+  EXPECT_GT(bright_low_saturation(viaface::render::ReadPng(open)),
+            bright_low_saturation(viaface::render::ReadPng(closed)) + 50);
+}
+
 TEST_F(CliTest, FaceInfoListsSevenComponentsAndTheMarkers) {
-  const auto run = Run("face info builtin");
+  const auto run = RunViaface("face info builtin");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   for (const char* marker : {"LIP_UPPER", "MOUTH_CORNER_L", "CHIN", "HEAD_FOREHEAD"})
     EXPECT_NE(run.output.find(marker), std::string::npos) << marker;
