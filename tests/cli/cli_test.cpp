@@ -178,60 +178,72 @@ RegionStats Stats(const viaface::render::Image& image, const Eigen::AlignedBox2f
   return s;
 }
 
-TEST_F(CliTest, StillOfTheWideOpenFrameDiffersFromTheClosedFrameInTheMouthRegion) {
-  const fs::path open = Dir() / "open.png", closed = Dir() / "closed.png";
+// Stills of the wide-open and the closed frame of `markers` for `face`, compared inside the
+// mouth region (the projected lip markers of the open posture, with a margin) and on the
+// forehead, which speech does not move.
+struct MouthComparison {
+  double mouth_change = 0, brow_change = 0;  // mean absolute difference, 0..1
+  RegionStats open_mouth, closed_mouth;
+};
+
+MouthComparison CompareOpenAndClosedStills(const std::string& face, const fs::path& markers, const fs::path& dir) {
+  const fs::path open = dir / (face + "-open.png"), closed = dir / (face + "-closed.png");
   for (const auto& [time, path] : {std::pair{kOpenTime, open}, std::pair{kClosedTime, closed}}) {
-    const auto run = RunViaface("animate --face builtin --head fixed --no-audio --markers " + Quote(Markers()) +
-                         " --still " + std::to_string(time) + " -o " + Quote(path));
-    ASSERT_EQ(run.exit_code, 0) << run.output;
+    const auto run = RunViaface("animate --face " + face + " --head fixed --no-audio --markers " + Quote(markers) +
+                                " --still " + std::to_string(time) + " -o " + Quote(path));
+    EXPECT_EQ(run.exit_code, 0) << run.output;
   }
   const auto open_image = viaface::render::ReadPng(open);
   const auto closed_image = viaface::render::ReadPng(closed);
-  ASSERT_EQ(open_image.width, 640);
-  ASSERT_EQ(open_image.height, 480);
+  EXPECT_EQ(open_image.width, 640);
+  EXPECT_EQ(open_image.height, 480);
 
-  // The mouth region: the projected lip markers of the open posture, with a margin.
-  const auto model = viaface::synth::FaceModel::Load(viaface::synth::ResolveFaceModel("builtin", {}));
+  const auto model = viaface::synth::FaceModel::Load(viaface::synth::ResolveFaceModel(face, {}));
   viaface::render::Renderer renderer(model.topology());
   renderer.FrameCamera(model.RenderPositions(model.mean()));
   const auto& names = model.posture_names();
   const int open_index = static_cast<int>(std::find(names.begin(), names.end(), "open") - names.begin());
-  ASSERT_LT(open_index, model.posture_count());
+  EXPECT_LT(open_index, model.posture_count());
   const Eigen::VectorXd shape = model.ShapeFromCoefficients(model.posture_coefficients().col(open_index));
-  const Eigen::VectorXd markers = model.MarkersOfShape(shape);
+  const Eigen::VectorXd markers_mm = model.MarkersOfShape(shape);
   Eigen::AlignedBox2f mouth, forehead;
   for (std::size_t m = 0; m < model.markers().size(); ++m) {
     const auto& name = model.markers()[m].name;
     const Eigen::Vector3f pixel = viaface::render::ProjectToPixel(
-        renderer.camera(), markers.segment<3>(3 * m).cast<float>(), 640, 480);
+        renderer.camera(), markers_mm.segment<3>(3 * m).cast<float>(), 640, 480);
     if (name.rfind("LIP_", 0) == 0 || name.rfind("MOUTH_CORNER", 0) == 0) mouth.extend(pixel.head<2>());
     if (name.rfind("HEAD_FOREHEAD", 0) == 0) forehead.extend(pixel.head<2>());
   }
-  ASSERT_FALSE(mouth.isEmpty());
+  EXPECT_FALSE(mouth.isEmpty());
   mouth.extend(mouth.min() - Eigen::Vector2f(4, 4));
   mouth.extend(mouth.max() + Eigen::Vector2f(4, 4));
   forehead.extend(forehead.min() - Eigen::Vector2f(10, 10));
   forehead.extend(forehead.max() + Eigen::Vector2f(10, 10));
 
-  // The open mouth shows teeth, tongue and the dark cavity where the closed one shows lips:
-  // the two stills differ strongly inside the mouth box and not at all on the forehead, which
-  // speech does not move.
-  auto mean_difference = [](const viaface::render::Image& a, const viaface::render::Image& b,
-                            const Eigen::AlignedBox2f& box) {
+  auto mean_difference = [&](const Eigen::AlignedBox2f& box) {
     double sum = 0;
     int n = 0;
-    for (int y = std::max(0, int(box.min().y())); y < std::min(a.height, int(box.max().y())); ++y)
-      for (int x = std::max(0, int(box.min().x())); x < std::min(a.width, int(box.max().x())); ++x, ++n)
-        for (int c = 0; c < 3; ++c) sum += std::abs(int(a.Pixel(x, y)[c]) - int(b.Pixel(x, y)[c])) / 255.0;
+    for (int y = std::max(0, int(box.min().y())); y < std::min(open_image.height, int(box.max().y())); ++y)
+      for (int x = std::max(0, int(box.min().x())); x < std::min(open_image.width, int(box.max().x())); ++x, ++n)
+        for (int c = 0; c < 3; ++c)
+          sum += std::abs(int(open_image.Pixel(x, y)[c]) - int(closed_image.Pixel(x, y)[c])) / 255.0;
     return n ? sum / (3 * n) : 0.0;
   };
-  const double mouth_change = mean_difference(open_image, closed_image, mouth);
-  const double brow_change = mean_difference(open_image, closed_image, forehead);
-  EXPECT_GT(mouth_change, 0.08) << "mouth region barely changed";
-  EXPECT_LT(brow_change, 0.005) << "forehead changed";
-  const RegionStats open_mouth = Stats(open_image, mouth), closed_mouth = Stats(closed_image, mouth);
-  EXPECT_GT(open_mouth.dark_share, closed_mouth.dark_share + 0.03)
-      << "open " << open_mouth.dark_share << " closed " << closed_mouth.dark_share;
+  MouthComparison result;
+  result.mouth_change = mean_difference(mouth);
+  result.brow_change = mean_difference(forehead);
+  result.open_mouth = Stats(open_image, mouth);
+  result.closed_mouth = Stats(closed_image, mouth);
+  return result;
+}
+
+TEST_F(CliTest, StillOfTheWideOpenFrameDiffersFromTheClosedFrameInTheMouthRegion) {
+  // The open mouth shows teeth, tongue and the dark cavity where the closed one shows lips.
+  const auto c = CompareOpenAndClosedStills("builtin", Markers(), Dir());
+  EXPECT_GT(c.mouth_change, 0.08) << "mouth region barely changed";
+  EXPECT_LT(c.brow_change, 0.005) << "forehead changed";
+  EXPECT_GT(c.open_mouth.dark_share, c.closed_mouth.dark_share + 0.03)
+      << "open " << c.open_mouth.dark_share << " closed " << c.closed_mouth.dark_share;
 }
 
 TEST_F(CliTest, HeadMotionIsRestoredOrFixed) {
@@ -345,8 +357,7 @@ TEST_F(CliTest, EverySubcommandHasHelpWithAnExample) {
 TEST_F(CliTest, TheIctFaceWithTeethAndEyesAnimatesWhenItsAssetsArePresent) {
   VIAFACE_REQUIRE_ASSETS(assets);  // ResolveFaceModel finds them through VIAFACE_ASSETS
   (void)assets;
-  const fs::path markers = Dir() / "ict.csv", movie = Dir() / "ict.mp4", open = Dir() / "ict-open.png",
-                 closed = Dir() / "ict-closed.png";
+  const fs::path markers = Dir() / "ict.csv", movie = Dir() / "ict.mp4";
   ASSERT_EQ(RunViaface("face pose --face ict --sequence " + std::string(kSequence) + " -o " + Quote(markers)).exit_code, 0);
   const auto run = RunViaface("animate --face ict --markers " + Quote(markers) + " --audio " + Quote(Tone()) + " -o " +
                               Quote(movie));
@@ -355,24 +366,10 @@ TEST_F(CliTest, TheIctFaceWithTeethAndEyesAnimatesWhenItsAssetsArePresent) {
   EXPECT_EQ(info.video_codec, "h264");
   EXPECT_EQ(info.audio_codec, "aac");
   EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60);
-  // The open mouth shows the teeth: many more near-white pixels than the closed one.
-  for (const auto& [time, path] : {std::pair{kOpenTime, open}, std::pair{kClosedTime, closed}})
-    ASSERT_EQ(RunViaface("animate --face ict --no-audio --markers " + Quote(markers) + " --still " +
-                         std::to_string(time) + " -o " + Quote(path))
-                  .exit_code,
-              0);
-  auto bright_low_saturation = [](const viaface::render::Image& image) {
-    int n = 0;
-    for (int y = image.height / 2; y < image.height * 3 / 4; ++y)
-      for (int x = image.width / 3; x < image.width * 2 / 3; ++x) {
-        const auto* p = image.Pixel(x, y);
-        const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
-        n += lo > 200 && hi - lo < 30;
-      }
-    return n;
-  };
-  EXPECT_GT(bright_low_saturation(viaface::render::ReadPng(open)),
-            bright_low_saturation(viaface::render::ReadPng(closed)) + 50);
+  // ICT's open mouth shows the tongue and teeth (its cavity is lit, so no dark-pixel test).
+  const auto c = CompareOpenAndClosedStills("ict", markers, Dir());
+  EXPECT_GT(c.mouth_change, 0.05) << "mouth region barely changed";
+  EXPECT_LT(c.brow_change, 0.005) << "forehead changed";
 }
 
 TEST_F(CliTest, FaceInfoListsSevenComponentsAndTheMarkers) {
