@@ -28,13 +28,18 @@ find_package(CURL REQUIRED)
 
 # Libraries in dependency order; each sees another only through target_link_libraries.
 #   corpus  -> (nothing of ours)   recordings: marker tracks, head motion, audio
+#   acoustics -> corpus            speech analysis, forced alignment (PocketSphinx)
 #   render  -> (nothing of ours)   OSMesa renderer, movie muxing, stills
-#   synth   -> corpus, render      face model, faces, the animate pipeline
-#   tools   -> synth               the viaface CLI
+#   synth   -> corpus, render      face model, faces, front ends, pipelines, simulation
+#   tools   -> synth, acoustics    the viaface CLI
 add_subdirectory(corpus)
+add_subdirectory(acoustics)
 add_subdirectory(render)
 add_subdirectory(synth)
 add_subdirectory(tools)
+if(VIAFACE_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)  # DEV-GUARD
+  add_subdirectory(fuzz)
+endif()
 
 if(VIAFACE_BUILD_TESTS)
   enable_testing()

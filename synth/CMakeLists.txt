@@ -14,4 +14,7 @@ find_library(FLITE_USENGLISH_LIBRARY flite_usenglish REQUIRED)
 find_library(FLITE_CMULEX_LIBRARY flite_cmulex REQUIRED)
 target_link_libraries(synth PRIVATE ${FLITE_SLT_LIBRARY} ${FLITE_USENGLISH_LIBRARY} ${FLITE_CMULEX_LIBRARY}
                                     ${FLITE_LIBRARY} m)
+# espeak-ng: the Japanese voice (from kana) with timed phonemes.
+pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
+target_link_libraries(synth PRIVATE PkgConfig::ESPEAK_NG)
 target_compile_definitions(synth PRIVATE VIAFACE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -6,6 +6,7 @@ add_executable(viaface
   command_face.cpp
   command_assets.cpp
   command_bench.cpp
-  command_demo.cpp)
-target_link_libraries(viaface PRIVATE synth CLI11::CLI11)
+  command_demo.cpp
+  command_corpus.cpp)
+target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

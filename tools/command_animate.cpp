@@ -6,7 +6,7 @@
 #include "commands.h"
 #include "progress.h"
 #include "viaface/corpus/error.h"
-#include "viaface/corpus/marker_csv.h"
+#include "viaface/corpus/marker_file.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_catalog.h"
 
@@ -64,9 +64,9 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   if (args.audio.empty() && !args.no_audio)
     throw UsageError("animate needs --audio FILE (or --no-audio for a silent movie)");
 
-  corpus::MarkerCsvOptions csv;
-  csv.head_markers = args.head_markers;
-  const corpus::MarkerTrack track = corpus::ReadMarkerCsv(args.markers, csv);
+  corpus::MarkerFileOptions read;
+  read.head_markers = args.head_markers;
+  const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers, read);
   const auto model_path = synth::ResolveFaceModel(args.face, {});
   const synth::FaceModel model = synth::FaceModel::Load(model_path);
   const synth::FaceDrive drive = synth::PrepareFaceDrive(track, model, options, args.markers);
@@ -101,7 +101,7 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                                  "Drive the face from measured marker trajectories and mux the recording's audio.\n"
                                  "Example: viaface animate --markers take1.csv --audio take1.wav -o take1.mp4\n"
                                  "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png");
-  cmd->add_option("--markers", args->markers, "Marker CSV: time_s, then NAME.x,NAME.y,NAME.z in mm per marker")
+  cmd->add_option("--markers", args->markers, "Marker file: viaface CSV/TSV (time_s, then NAME.x,NAME.y,NAME.z in mm), C3D, Qualisys TSV")
       ->required();
   cmd->add_option("--audio", args->audio, "The recording's audio (WAV, FLAC, ...)");
   cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");

@@ -12,7 +12,9 @@
 #include "commands.h"
 #include "progress.h"
 #include "viaface/corpus/error.h"
+#include "viaface/corpus/corpus_import.h"
 #include "viaface/render/renderer.h"
+#include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/posture_sequence.h"
@@ -121,6 +123,21 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
   r->add_option("--samples", args->samples, "MSAA samples")->capture_default_str()->check(CLI::Range(1, 16));
   r->add_option("--preset", args->preset, "x264 preset")->capture_default_str();
   r->callback([args, &global] { RunBenchRender(*args, global); });
+
+  auto corpus_dir = std::make_shared<std::string>();
+  auto* c = bench->add_subcommand("corpus",
+                                  "Corpus import + head-motion removal throughput (minutes of 60 Hz data per second).\n"
+                                  "Example: viaface bench corpus            (the built-in English corpus)");
+  c->add_option("--corpus", *corpus_dir, "Corpus or folder of recordings (default: the built-in English corpus)");
+  c->callback([corpus_dir] {
+    std::filesystem::path dir = *corpus_dir;
+    if (dir.empty())
+      dir = synth::EnsureDefaultCorpus(synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}))).en;
+    std::printf("machine: %s\n", MachineDescription().c_str());
+    const auto result = corpus::BenchmarkCorpusImport(dir);
+    std::printf("%s: %d utterances, %.2f min of marker data, import + head-motion removal in %.2f s: %.1f min/s\n",
+                dir.c_str(), result.utterances, result.data_minutes, result.wall_s, result.minutes_per_s);
+  });
 }
 
 }  // namespace viaface::tools

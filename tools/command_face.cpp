@@ -4,7 +4,7 @@
 
 #include "commands.h"
 #include "viaface/corpus/error.h"
-#include "viaface/corpus/marker_csv.h"
+#include "viaface/corpus/marker_file.h"
 #include "viaface/synth/builtin_head.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/face_model.h"
@@ -55,7 +55,7 @@ void RunPose(const PoseArgs& args, const GlobalOptions& global) {
   const auto holds = synth::ParsePostureSequence(args.sequence);
   const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
   const corpus::MarkerTrack track = synth::PoseThroughPostures(model, holds, args.options);
-  corpus::WriteMarkerCsv(args.output, track);
+  corpus::WriteMarkerFile(args.output, track);
   if (!global.quiet)
     std::fprintf(stderr, "viaface: wrote %s: %d frames at %g Hz, %d markers of face '%s'\n", args.output.c_str(),
                  track.frame_count(), track.rate_hz, track.marker_count(), model.name().c_str());
@@ -116,7 +116,7 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0.0, 100.0));
   p->add_option("--seed", pose->options.seed, "Noise seed")->capture_default_str();
-  p->add_option("-o,--output", pose->output, "Marker CSV to write")->required();
+  p->add_option("-o,--output", pose->output, "Marker file to write: .csv, .tsv or .c3d")->required();
   p->callback([pose, &global] { RunPose(*pose, global); });
 }
 

@@ -10,6 +10,9 @@ namespace viaface::tools {
 /// Options every subcommand shares.
 struct GlobalOptions {
   bool quiet = false;
+  /// Set by a command whose outcome is a verdict rather than an error (corpus check: 1 when a
+  /// problem is fatal); main returns it.
+  mutable int exit_code = 0;
 };
 
 void AddAnimateCommand(CLI::App& app, const GlobalOptions& global);
@@ -17,6 +20,7 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global);
 void AddAssetsCommands(CLI::App& app, const GlobalOptions& global);
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global);
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
+void AddCorpusCommands(CLI::App& app, const GlobalOptions& global);
 
 /// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
 Eigen::Vector3f ParseColour(const std::string& text);

@@ -31,6 +31,7 @@ int main(int argc, char** argv) {
   AddAssetsCommands(app, global);
   AddBenchCommands(app, global);
   AddDemoCommand(app, global);
+  AddCorpusCommands(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -49,5 +50,5 @@ int main(int argc, char** argv) {
     PrintNested(e);
     return 1;
   }
-  return 0;
+  return global.exit_code;
 }

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -57,16 +58,8 @@ void WriteMono16(const std::filesystem::path& path, const Audio& audio, int majo
   output.Commit();
 }
 
-}  // namespace
-
-Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& options) {
-  const std::string name = path.string();
-  std::error_code error;
-  if (!std::filesystem::exists(path, error)) throw InputError(name, "", "no such file");
-  if (std::filesystem::is_directory(path, error)) throw InputError(name, "", "is a folder, not an audio file");
-
-  SF_INFO info{};
-  SndfileHandle file(sf_open(path.c_str(), SFM_READ, &info));
+// The samples of an opened file (`file` null if libsndfile could not open it).
+Audio ReadOpenedAudio(SndfileHandle file, const SF_INFO& info, const std::string& name, const AudioReadOptions& options) {
   if (!file) throw InputError(name, "", std::string("cannot read audio: ") + sf_strerror(nullptr));
   if (info.channels <= 0 || info.samplerate <= 0) throw InputError(name, "", "invalid audio header (no channels or no rate)");
   if (info.frames <= 0) throw InputError(name, "", "the audio file holds no samples");
@@ -81,7 +74,9 @@ Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& optio
   std::vector<float> block(static_cast<size_t>(kBlockFrames) * channels);
   Audio audio;
   audio.rate_hz = info.samplerate;
-  audio.samples.reserve(static_cast<size_t>(info.frames));
+  // The header's frame count is only a promise: a corrupt one (wav_fuzz found a FLAC header
+  // claiming 1.5 G samples) must not allocate gigabytes up front, so reserve at most 4 M samples.
+  audio.samples.reserve(static_cast<size_t>(std::min<sf_count_t>(info.frames, sf_count_t{1} << 22)));
   sf_count_t total = 0;
   while (total < info.frames) {
     const sf_count_t wanted = std::min(kBlockFrames, info.frames - total);
@@ -107,6 +102,59 @@ Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& optio
                      "the file is truncated: the header promises " + std::to_string(info.frames) + " samples");
   }
   return audio;
+}
+
+// libsndfile virtual I/O over a byte buffer.
+struct MemoryFile {
+  std::string_view bytes;
+  sf_count_t position = 0;
+};
+
+sf_count_t MemoryLength(void* user) { return static_cast<sf_count_t>(static_cast<MemoryFile*>(user)->bytes.size()); }
+
+sf_count_t MemorySeek(sf_count_t offset, int whence, void* user) {
+  auto* memory = static_cast<MemoryFile*>(user);
+  const auto size = static_cast<sf_count_t>(memory->bytes.size());
+  sf_count_t target = offset;
+  if (whence == SEEK_CUR) target = memory->position + offset;
+  if (whence == SEEK_END) target = size + offset;
+  if (target < 0) return -1;
+  memory->position = target;  // past the end is allowed; reads there return 0
+  return target;
+}
+
+sf_count_t MemoryRead(void* destination, sf_count_t count, void* user) {
+  auto* memory = static_cast<MemoryFile*>(user);
+  const auto size = static_cast<sf_count_t>(memory->bytes.size());
+  if (count <= 0 || memory->position >= size) return 0;
+  const sf_count_t available = std::min(count, size - memory->position);
+  std::memcpy(destination, memory->bytes.data() + memory->position, static_cast<size_t>(available));
+  memory->position += available;
+  return available;
+}
+
+sf_count_t MemoryWrite(const void*, sf_count_t, void*) { return 0; }
+
+sf_count_t MemoryTell(void* user) { return static_cast<MemoryFile*>(user)->position; }
+
+}  // namespace
+
+Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& options) {
+  const std::string name = path.string();
+  std::error_code error;
+  if (!std::filesystem::exists(path, error)) throw InputError(name, "", "no such file");
+  if (std::filesystem::is_directory(path, error)) throw InputError(name, "", "is a folder, not an audio file");
+  SF_INFO info{};
+  SndfileHandle file(sf_open(path.c_str(), SFM_READ, &info));
+  return ReadOpenedAudio(std::move(file), info, name, options);
+}
+
+Audio ReadAudioFromMemory(std::string_view bytes, const std::string& name, const AudioReadOptions& options) {
+  MemoryFile memory{bytes, 0};
+  SF_VIRTUAL_IO io{MemoryLength, MemorySeek, MemoryRead, MemoryWrite, MemoryTell};
+  SF_INFO info{};
+  SndfileHandle file(sf_open_virtual(&io, SFM_READ, &info, &memory));
+  return ReadOpenedAudio(std::move(file), info, name, options);
 }
 
 void WriteWav(const std::filesystem::path& path, const Audio& audio) { WriteMono16(path, audio, SF_FORMAT_WAV); }

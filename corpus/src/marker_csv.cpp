@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -57,18 +58,15 @@ void ReadHeadSideFile(const std::filesystem::path& path, std::vector<HeadName>& 
   }
 }
 
+// Tabs for `.tsv` (any case), commas for anything else.
 char SeparatorFor(const std::filesystem::path& path) {
-  return DetectMarkerFileFormat(path) == MarkerFileFormat::kTsv ? '\t' : ',';
-}
-
-}  // namespace
-
-MarkerFileFormat DetectMarkerFileFormat(const std::filesystem::path& path) {
   std::string extension = path.extension().string();
   std::transform(extension.begin(), extension.end(), extension.begin(),
                  [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-  return extension == ".tsv" ? MarkerFileFormat::kTsv : MarkerFileFormat::kCsv;
+  return extension == ".tsv" ? '\t' : ',';
 }
+
+}  // namespace
 
 MarkerTrack ReadMarkerCsv(const std::filesystem::path& path, const MarkerCsvOptions& options) {
   ParseContext context{path.string()};

@@ -1,5 +1,6 @@
 #include "viaface/synth/flite_speech.h"
 
+#include <algorithm>
 #include <mutex>
 
 #include "viaface/corpus/error.h"
@@ -23,7 +24,41 @@ cst_voice* Voice() {
   return voice;
 }
 
+// Runs one of the voice's synthesis modules (as flite's own apply_synth_method does), falling
+// back to flite's default when the voice does not set it.
+cst_utterance* ApplyModule(cst_utterance* utterance, const char* name, cst_uttfunc fallback) {
+  const cst_val* value = feat_val(utterance->features, name);
+  cst_uttfunc function = value != nullptr ? val_uttfunc(value) : fallback;
+  return function != nullptr ? function(utterance) : utterance;
+}
+
 }  // namespace
+
+std::vector<std::string> TranscribeWithFlite(const std::string& text) {
+  std::vector<std::string> phones;
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return phones;
+  std::lock_guard lock(flite_mutex);
+  cst_voice* voice = Voice();
+  if (voice == nullptr) throw InputError("flite", "", "cannot load the cmu_us_slt voice");
+  cst_utterance* utterance = new_utterance();
+  utt_set_input_text(utterance, text.c_str());
+  utt_init(utterance, voice);
+  // flite's text synth method (cst_synth.c, synth_method_text) up to the post-lexical rules;
+  // intonation, durations and the waveform are skipped.
+  const std::pair<const char*, cst_uttfunc> modules[] = {
+      {"tokenizer_func", default_tokenization},    {"textanalysis_func", default_textanalysis},
+      {"pos_tagger_func", default_pos_tagger},     {"phrasing_func", default_phrasing},
+      {"lexical_insertion_func", default_lexical_insertion},
+      {"pause_insertion_func", default_pause_insertion}, {"postlex_func", nullptr}};
+  for (const auto& [name, fallback] : modules) {
+    utterance = ApplyModule(utterance, name, fallback);
+    if (utterance == nullptr) throw InputError("flite", "", "could not transcribe '" + text.substr(0, 60) + "'");
+  }
+  for (cst_item* s = relation_head(utt_relation(utterance, "Segment")); s != nullptr; s = item_next(s))
+    phones.emplace_back(item_feat_string(s, "name"));
+  delete_utterance(utterance);
+  return phones;
+}
 
 Speech SpeakWithFlite(const std::string& text, double rate) {
   std::lock_guard lock(flite_mutex);
@@ -45,12 +80,30 @@ Speech SpeakWithFlite(const std::string& text, double rate) {
   speech.audio.samples.resize(samples);
   for (int i = 0; i < samples; ++i) speech.audio.samples[i] = cst_wave_samples(wave)[i * channels] / 32768.0f;
   double start = 0.0;
+  const cst_item* current_word = nullptr;
   for (cst_item* s = relation_head(utt_relation(utterance, "Segment")); s != nullptr; s = item_next(s)) {
     const double end = item_feat_float(s, "end");
     speech.phones.push_back({item_feat_string(s, "name"), start, end});
+    // Segment → SylStructure (syllable → word): consecutive segments of one word form it.
+    const cst_item* in_structure = item_as(s, "SylStructure");
+    const cst_item* word = in_structure != nullptr ? item_parent(item_parent(in_structure)) : nullptr;
+    if (word != nullptr && word == current_word) {
+      speech.words.back().end_s = end;
+    } else if (word != nullptr) {
+      speech.words.push_back({item_feat_string(word, "name"), start, end});
+    }
+    current_word = word;
     start = end;
   }
   delete_utterance(utterance);
+  // flite's last segment may end a few ms past the last sample: the labels end with the audio.
+  const double audio_end_s = speech.audio.duration_s();
+  for (PhoneSegment& p : speech.phones) {
+    p.start_s = std::min(p.start_s, audio_end_s);
+    p.end_s = std::min(p.end_s, audio_end_s);
+  }
+  if (!speech.phones.empty()) speech.phones.back().end_s = audio_end_s;
+  for (PhoneSegment& w : speech.words) w.end_s = std::min(w.end_s, audio_end_s);
   return speech;
 }
 

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <filesystem>
+#include <string>
+#include <string_view>
 #include <vector>
 
 namespace viaface::corpus {
@@ -21,6 +23,10 @@ struct AudioReadOptions {
 /// [-1, 1]. Throws InputError naming the file for a missing, unreadable, corrupt, truncated or
 /// empty (zero-sample) file and for a channel out of range.
 Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& options = {});
+
+/// Reads audio file bytes already in memory (libsndfile's virtual I/O), with the checks and
+/// errors of ReadAudio; `name` is the file named in errors. Used by the fuzz target.
+Audio ReadAudioFromMemory(std::string_view bytes, const std::string& name, const AudioReadOptions& options = {});
 
 /// Writes mono 16-bit PCM WAV; samples beyond [-1, 1] are clipped. Atomic: a failure leaves no
 /// partial file and an existing file untouched. Aborts if rate_hz ≤ 0.

@@ -34,8 +34,8 @@
 // unreadable file, no column header, bad column names, duplicate markers, wrong cell count,
 // NaN / inf / non-numbers, a half-empty marker, zero frames, non-increasing or non-uniform time.
 //
-// Other layouts (Qualisys TSV with its NO_OF_FRAMES header, C3D) slot in as further
-// MarkerFileFormat values detected by DetectMarkerFileFormat and read by ReadMarkerFile.
+// Other layouts (Qualisys TSV with its NO_OF_FRAMES header, C3D, MOCHA .ema) have their own
+// readers; marker_file.h detects the format of any marker file and dispatches.
 #pragma once
 
 #include <filesystem>
@@ -51,15 +51,7 @@ struct MarkerCsvOptions {
   std::vector<std::string> head_markers;
 };
 
-enum class MarkerFileFormat {
-  kCsv,  // comma-separated viaface layout
-  kTsv,  // tab-separated viaface layout (extension .tsv)
-};
-
-/// The format of a marker file, from its extension (`.tsv` → kTsv, anything else → kCsv).
-MarkerFileFormat DetectMarkerFileFormat(const std::filesystem::path& path);
-
-/// Reads a CSV or TSV marker file (chosen by DetectMarkerFileFormat). Positions in mm.
+/// Reads a CSV or TSV marker file (tabs when the extension is .tsv, else commas). Positions in mm.
 MarkerTrack ReadMarkerCsv(const std::filesystem::path& path, const MarkerCsvOptions& options = {});
 
 /// Writes the track in the layout above (`.tsv` → tabs): header with magic, units (mm), rate and

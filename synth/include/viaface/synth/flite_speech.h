@@ -17,10 +17,16 @@ struct PhoneSegment {
 struct Speech {
   corpus::Audio audio;               // mono, flite's rate (16 kHz for the slt voice)
   std::vector<PhoneSegment> phones;  // contiguous, covering the audio
+  std::vector<PhoneSegment> words;   // the words (phone = the word, lower case), in order
 };
 
 /// Speaks `text` with flite's cmu_us_slt voice. rate: speaking-rate factor (> 1 faster).
 /// Throws InputError when flite produces nothing (e.g. empty text).
 Speech SpeakWithFlite(const std::string& text, double rate = 1.0);
+
+/// Phones only (no waveform, much faster): flite's lexicon and letter-to-sound for `text`, in
+/// order, pauses ("pau") included as flite places them. For coverage counts on large texts.
+/// Empty text gives an empty vector.
+std::vector<std::string> TranscribeWithFlite(const std::string& text);
 
 }  // namespace viaface::synth

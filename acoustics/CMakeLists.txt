@@ -1,0 +1,17 @@
+# acoustics: speech analysis and forced alignment (PocketSphinx). Depends on corpus.
+pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
+# Debian's pocketsphinx.pc names /usr/include/sphinxbase, which does not exist (the headers are
+# under the multiarch folder), and CMake refuses imported targets with missing folders: keep
+# only the include folders that exist.
+set(POCKETSPHINX_EXISTING_INCLUDE_DIRS "")
+foreach(dir IN LISTS POCKETSPHINX_INCLUDE_DIRS)
+  if(IS_DIRECTORY "${dir}")
+    list(APPEND POCKETSPHINX_EXISTING_INCLUDE_DIRS "${dir}")
+  endif()
+endforeach()
+file(GLOB ACOUSTICS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(acoustics STATIC ${ACOUSTICS_SOURCES})
+target_include_directories(acoustics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+                                     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${POCKETSPHINX_EXISTING_INCLUDE_DIRS})
+target_link_directories(acoustics PRIVATE ${POCKETSPHINX_LIBRARY_DIRS})
+target_link_libraries(acoustics PUBLIC corpus PRIVATE ${POCKETSPHINX_LIBRARIES})

@@ -1,0 +1,156 @@
+// End-to-end: the corpus commands on a small simulated session of the project's own.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "test_assets.h"
+#include "viaface/corpus/corpus_manifest.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;
+};
+
+RunResult RunViaface(const std::string& args) {
+  const std::string command = std::string(VIAFACE_BINARY) + " --quiet " + args + " 2>&1";
+  RunResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+std::string Quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+std::string Contents(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class CorpusCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(viaface::testing::ScratchDir("corpus-cli"));
+    std::ofstream(*dir_ / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
+                                              "Please bring me my blue umbrella.\n"
+                                              "A big map of the world hung by the window.\n";
+    std::ofstream(*dir_ / "script_ja.txt") << "mukashi mukashi aru tokoro ni\n"
+                                              "ojiisan to obaasan ga sunde imashita\n";
+    const auto run = RunViaface("corpus simulate --face builtin --script " + Quote(*dir_ / "script_en.txt") +
+                                " --out " + Quote(Corpus()) + " --seed 7");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path Dir() { return *dir_; }
+  static fs::path Corpus() { return *dir_ / "sim-en"; }
+  static fs::path* dir_;
+};
+fs::path* CorpusCliTest::dir_ = nullptr;
+
+TEST_F(CorpusCliTest, SimulatedCorpusIsMarkedSimulatedAndPassesItsOwnCheck) {
+  const auto corpus = viaface::corpus::LoadCorpus(Corpus());
+  EXPECT_EQ(corpus.manifest().provenance.kind, viaface::corpus::ProvenanceKind::kSimulated);
+  ASSERT_TRUE(corpus.manifest().provenance.seed.has_value());
+  EXPECT_EQ(*corpus.manifest().provenance.seed, 7u);
+  EXPECT_EQ(corpus.utterance_count(), 3);
+  const auto check = RunViaface("corpus check " + Quote(Corpus()));
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("0 fatal"), std::string::npos) << check.output;
+}
+
+TEST_F(CorpusCliTest, SimulationIsDeterministicForASeed) {
+  const fs::path again = Dir() / "sim-en-again", other = Dir() / "sim-en-other";
+  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Dir() / "script_en.txt") + " --out " +
+                       Quote(again) + " --seed 7")
+                .exit_code,
+            0);
+  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Dir() / "script_en.txt") + " --out " +
+                       Quote(other) + " --seed 8")
+                .exit_code,
+            0);
+  const auto corpus = viaface::corpus::LoadCorpus(Corpus());
+  const auto same = viaface::corpus::LoadCorpus(again);
+  const auto different = viaface::corpus::LoadCorpus(other);
+  ASSERT_TRUE(corpus.MarkersPath(0) && same.MarkersPath(0) && different.MarkersPath(0));
+  EXPECT_EQ(Contents(*corpus.MarkersPath(0)), Contents(*same.MarkersPath(0)));
+  EXPECT_NE(Contents(*corpus.MarkersPath(0)), Contents(*different.MarkersPath(0)));
+  EXPECT_EQ(Contents(*corpus.AudioPath(0)), Contents(*same.AudioPath(0)));
+}
+
+TEST_F(CorpusCliTest, InfoReportsPhonesAndCoverageOfAText) {
+  std::ofstream(Dir() / "text.txt") << "The canoe slid by the window. Bring the map.";
+  const auto run = RunViaface("corpus info " + Quote(Corpus()) + " --text " + Quote(Dir() / "text.txt"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("utterances: 3"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("distinct phones"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("coverage of"), std::string::npos) << run.output;
+}
+
+TEST_F(CorpusCliTest, CheckReportsAMissingAudioFileAndExitsOne) {
+  const fs::path broken = Dir() / "broken";
+  fs::copy(Corpus(), broken, fs::copy_options::recursive);
+  const auto corpus = viaface::corpus::LoadCorpus(broken);
+  ASSERT_TRUE(corpus.AudioPath(1));
+  fs::remove(*corpus.AudioPath(1));
+  const auto run = RunViaface("corpus check " + Quote(broken));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find(corpus.AudioPath(1)->filename().string()), std::string::npos) << run.output;
+}
+
+TEST_F(CorpusCliTest, AnimateTakesASimulatedC3dTake) {
+  const auto corpus = viaface::corpus::LoadCorpus(Corpus());
+  fs::path c3d;
+  for (const auto& entry : fs::recursive_directory_iterator(Corpus()))
+    if (entry.path().extension() == ".c3d") c3d = entry.path();
+  ASSERT_FALSE(c3d.empty()) << "no C3D written";
+  const fs::path movie = Dir() / "take.mp4";
+  const auto run = RunViaface("animate --face builtin --markers " + Quote(c3d) + " --audio " +
+                              Quote(*corpus.AudioPath(0)) + " -o " + Quote(movie));
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(fs::exists(movie));
+}
+
+TEST_F(CorpusCliTest, ImportMakesACorpusFromAFolderOfRecordings) {
+  // A lab's folder: C3D + WAV + TextGrid side by side, matched by name.
+  const fs::path session = Dir() / "session", imported = Dir() / "imported";
+  fs::create_directories(session);
+  for (const auto& entry : fs::recursive_directory_iterator(Corpus())) {
+    const auto ext = entry.path().extension();
+    if (ext == ".c3d" || ext == ".wav" || ext == ".TextGrid") fs::copy_file(entry.path(), session / entry.path().filename());
+  }
+  const auto run = RunViaface("corpus import " + Quote(session) + " -o " + Quote(imported) + " --speaker lab");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto corpus = viaface::corpus::LoadCorpus(imported);
+  EXPECT_EQ(corpus.utterance_count(), 3);
+  EXPECT_EQ(corpus.manifest().provenance.kind, viaface::corpus::ProvenanceKind::kRecorded);
+  const auto check = RunViaface("corpus check --no-text-check " + Quote(imported));
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
+TEST_F(CorpusCliTest, JapaneseScriptsSimulateFromRomaji) {
+  const fs::path out = Dir() / "sim-ja";
+  const auto run = RunViaface("corpus simulate --face builtin --language ja --script " +
+                              Quote(Dir() / "script_ja.txt") + " --out " + Quote(out) + " --seed 1");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto corpus = viaface::corpus::LoadCorpus(out);
+  EXPECT_EQ(corpus.manifest().language, "ja");
+  EXPECT_EQ(corpus.utterance_count(), 2);
+  const auto check = RunViaface("corpus check " + Quote(out));
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+}
+
+}  // namespace
