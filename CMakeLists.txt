@@ -37,7 +37,7 @@ add_subdirectory(acoustics)
 add_subdirectory(render)
 add_subdirectory(synth)
 add_subdirectory(tools)
-if(VIAFACE_FUZZ AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/CMakeLists.txt)  # DEV-GUARD
+if(VIAFACE_FUZZ)  # libFuzzer targets: tools/fuzz.sh configures a clang build with this on
   add_subdirectory(fuzz)
 endif()
 
