@@ -10,6 +10,7 @@
 #include <sstream>
 #include <string>
 
+#include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/marker_csv.h"
@@ -23,23 +24,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;  // stdout and stderr together
-};
-
-RunResult RunViaface(const std::string& args) {
-  const std::string command = std::string(VIAFACE_BINARY) + " --quiet " + args + " 2>&1";
-  RunResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-std::string Quote(const fs::path& p) { return "'" + p.string() + "'"; }
+using viaface::testing::Quote;
+using viaface::testing::RunViaface;
 
 // The sequence every fixture uses: the mouth is wide open from 0.4 to 1.0 s, closed from 1.0 to 1.4 s.
 constexpr const char* kSequence = "relaxed:0.4,open:0.6,relaxed:0.4,a:0.4";

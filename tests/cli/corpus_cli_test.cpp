@@ -6,6 +6,7 @@
 #include <sstream>
 #include <string>
 
+#include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/corpus/corpus_manifest.h"
 
@@ -13,23 +14,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct RunResult {
-  int exit_code = -1;
-  std::string output;
-};
-
-RunResult RunViaface(const std::string& args) {
-  const std::string command = std::string(VIAFACE_BINARY) + " --quiet " + args + " 2>&1";
-  RunResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
-}
-
-std::string Quote(const fs::path& p) { return "'" + p.string() + "'"; }
+using viaface::testing::Quote;
+using viaface::testing::RunViaface;
 
 std::string Contents(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
