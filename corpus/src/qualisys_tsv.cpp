@@ -82,8 +82,16 @@ MarkerTrack ReadQualisysTsv(const std::filesystem::path& path, const QualisysTsv
 
   // Called at the first row that is not a header key: validates the header.
   const auto finish_header = [&] {
-    declared_frames = static_cast<long>(*number_of("NO_OF_FRAMES", true));
-    const int markers = static_cast<int>(*number_of("NO_OF_MARKERS", true));
+    // Counts must be whole numbers of a sane size (a cast of 5e43 to an integer is undefined).
+    const auto count_of = [&](const std::string& key, double limit) {
+      const double value = *number_of(key, true);
+      if (value > limit || value != std::floor(value))
+        throw InputError(file, Line(keys[key].second), key + " must be a whole number up to " +
+                                                           std::to_string(static_cast<long>(limit)));
+      return value;
+    };
+    declared_frames = static_cast<long>(count_of("NO_OF_FRAMES", 1e9));
+    const int markers = static_cast<int>(count_of("NO_OF_MARKERS", 1e5));
     frequency_hz = *number_of("FREQUENCY", true);
     if (frequency_hz <= 0) throw InputError(file, Line(keys["FREQUENCY"].second), "FREQUENCY must be positive");
     const auto it = keys.find("MARKER_NAMES");

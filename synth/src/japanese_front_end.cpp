@@ -74,14 +74,6 @@ const std::map<std::string, const Syllable*>& KanaTable() {
   return table;
 }
 
-const char* VowelKana(const std::string& vowel) {
-  if (vowel == "a") return "あ";
-  if (vowel == "i") return "い";
-  if (vowel == "u") return "う";
-  if (vowel == "e") return "え";
-  return "お";
-}
-
 // Decodes one UTF-8 code point at text[pos]; returns its length (0 on invalid UTF-8).
 int DecodeUtf8(std::string_view text, size_t pos, char32_t* code) {
   const auto byte = [&](size_t i) { return static_cast<unsigned char>(text[i]); };

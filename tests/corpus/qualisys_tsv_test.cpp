@@ -107,5 +107,15 @@ TEST_F(QualisysTsvTest, MalformedFilesNameFileAndLine) {
   EXPECT_NE(ReadError(Header(1, "A\tA", 2) + "1\t2\t3\t4\t5\t6\n").find("duplicate marker name 'A'"), std::string::npos);
 }
 
+TEST_F(QualisysTsvTest, HugeOrFractionalCountsAreRefusedNotCast) {
+  // Found by fuzzing: NO_OF_FRAMES 5e43 was cast to an integer (undefined behaviour).
+  EXPECT_NE(ReadError("NO_OF_FRAMES\t5e43\nNO_OF_MARKERS\t1\nFREQUENCY\t60\nMARKER_NAMES\tA\n1\t2\t3\n")
+                .find("line 1: NO_OF_FRAMES must be a whole number"),
+            std::string::npos);
+  EXPECT_NE(ReadError("NO_OF_FRAMES\t1\nNO_OF_MARKERS\t1.5\nFREQUENCY\t60\nMARKER_NAMES\tA\n1\t2\t3\n")
+                .find("line 2: NO_OF_MARKERS must be a whole number"),
+            std::string::npos);
+}
+
 }  // namespace
 }  // namespace viaface::corpus
