@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "expect_same_track.h"
 #include "test_assets.h"
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_csv.h"
@@ -40,25 +41,7 @@ MarkerTrack SampleTrack(int frames = 9) {
 }
 
 void ExpectSameTrack(const MarkerTrack& expected, const MarkerTrack& actual, double tolerance_mm) {
-  ASSERT_EQ(actual.marker_count(), expected.marker_count());
-  ASSERT_EQ(actual.frame_count(), expected.frame_count());
-  EXPECT_NEAR(actual.rate_hz, expected.rate_hz, 1e-9);
-  EXPECT_NEAR(actual.start_time_s, expected.start_time_s, 1e-9);
-  for (int m = 0; m < expected.marker_count(); ++m) {
-    EXPECT_EQ(actual.markers[m].name, expected.markers[m].name);
-    EXPECT_EQ(actual.markers[m].role, expected.markers[m].role) << expected.markers[m].name;
-  }
-  for (int f = 0; f < expected.frame_count(); ++f) {
-    for (int m = 0; m < expected.marker_count(); ++m) {
-      ASSERT_EQ(actual.IsPresent(f, m), expected.IsPresent(f, m)) << "frame " << f << " marker " << m;
-      if (!expected.IsPresent(f, m)) {
-        EXPECT_TRUE(actual.Position(f, m).array().isNaN().all());
-        continue;
-      }
-      EXPECT_LE((actual.Position(f, m) - expected.Position(f, m)).cwiseAbs().maxCoeff(), tolerance_mm)
-          << "frame " << f << " marker " << m;
-    }
-  }
+  testing::ExpectSameTrack(expected, actual, {tolerance_mm, 1e-9, 1e-9});
 }
 
 // Reads bytes from memory, expecting an InputError; returns its message.

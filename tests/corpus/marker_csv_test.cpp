@@ -7,6 +7,7 @@
 #include <limits>
 #include <string>
 
+#include "expect_same_track.h"
 #include "test_assets.h"
 #include "viaface/corpus/error.h"
 
@@ -56,24 +57,7 @@ class MarkerCsvTest : public ::testing::Test {
 };
 
 void ExpectSameTrack(const MarkerTrack& expected, const MarkerTrack& actual, double tolerance_mm) {
-  ASSERT_EQ(actual.marker_count(), expected.marker_count());
-  ASSERT_EQ(actual.frame_count(), expected.frame_count());
-  EXPECT_DOUBLE_EQ(actual.rate_hz, expected.rate_hz);
-  EXPECT_NEAR(actual.start_time_s, expected.start_time_s, 1e-6);
-  for (int m = 0; m < expected.marker_count(); ++m) {
-    EXPECT_EQ(actual.markers[m].name, expected.markers[m].name);
-    EXPECT_EQ(actual.markers[m].role, expected.markers[m].role) << expected.markers[m].name;
-  }
-  for (int f = 0; f < expected.frame_count(); ++f) {
-    for (int m = 0; m < expected.marker_count(); ++m) {
-      ASSERT_EQ(actual.IsPresent(f, m), expected.IsPresent(f, m)) << "frame " << f << " marker " << m;
-      if (!expected.IsPresent(f, m)) {
-        EXPECT_TRUE(actual.Position(f, m).array().isNaN().all());
-        continue;
-      }
-      EXPECT_LE((actual.Position(f, m) - expected.Position(f, m)).cwiseAbs().maxCoeff(), tolerance_mm);
-    }
-  }
+  testing::ExpectSameTrack(expected, actual, {tolerance_mm, 0.0, 1e-6});
 }
 
 TEST_F(MarkerCsvTest, WriteThenReadRoundTripsPositionsGapsAndHeadRoles) {
