@@ -17,4 +17,12 @@ target_link_libraries(synth PRIVATE ${FLITE_SLT_LIBRARY} ${FLITE_USENGLISH_LIBRA
 # espeak-ng: the Japanese voice (from kana) with timed phonemes.
 pkg_check_modules(ESPEAK_NG REQUIRED IMPORTED_TARGET espeak-ng)
 target_link_libraries(synth PRIVATE PkgConfig::ESPEAK_NG)
+# The gestural model's target table is data (data/corpus/gesture_targets.txt) compiled in, generated
+# at configure time so there is one copy; editing the file re-runs the configure step.
+set(GESTURE_TARGETS_FILE ${PROJECT_SOURCE_DIR}/data/corpus/gesture_targets.txt)
+file(READ ${GESTURE_TARGETS_FILE} VIAFACE_GESTURE_TARGETS_TEXT)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/src/gesture_targets_table.h.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/gesture_targets_table.h @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${GESTURE_TARGETS_FILE})
+target_include_directories(synth PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(synth PRIVATE VIAFACE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")
