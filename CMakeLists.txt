@@ -28,11 +28,13 @@ find_package(CURL REQUIRED)
 
 # Libraries in dependency order; each sees another only through target_link_libraries.
 #   corpus  -> (nothing of ours)   recordings: marker tracks, head motion, audio
+#   codex   -> corpus              minimum-jerk splines, via points, the .vpt bitstream
 #   acoustics -> corpus            speech analysis, forced alignment (PocketSphinx)
 #   render  -> (nothing of ours)   OSMesa renderer, movie muxing, stills
-#   synth   -> corpus, render      face model, faces, front ends, pipelines, simulation
+#   synth   -> corpus, codex, render  face model, faces, front ends, pipelines, simulation
 #   tools   -> synth, acoustics    the viaface CLI
 add_subdirectory(corpus)
+add_subdirectory(codex)
 add_subdirectory(acoustics)
 add_subdirectory(render)
 add_subdirectory(synth)

@@ -3,7 +3,7 @@ file(GLOB SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(synth STATIC ${SYNTH_SOURCES})
 target_include_directories(synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(synth PUBLIC corpus render Eigen3::Eigen
+target_link_libraries(synth PUBLIC corpus codex render Eigen3::Eigen
                             PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto CURL::libcurl Threads::Threads)
 # Where the project's own face data (recipes, marker placements) lives in the source tree;
 # installed copies are looked up beside the binary first.

@@ -4,6 +4,7 @@ add_library(viaface_test_common INTERFACE)
 target_include_directories(viaface_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
 add_subdirectory(corpus)
+add_subdirectory(codex)
 add_subdirectory(acoustics)
 add_subdirectory(render)
 add_subdirectory(synth)

@@ -1,0 +1,17 @@
+#include <gtest/gtest.h>
+
+#include "viaface/codex/viapoint_stream.h"
+#include "viaface/corpus/error.h"
+
+namespace viaface::codex {
+namespace {
+
+TEST(ChannelBasis, NamesRoundTripAndUnknownNamesAreUsageErrors) {
+  for (ChannelBasis b : {ChannelBasis::kMarkers, ChannelBasis::kFaceCoefficients})
+    EXPECT_EQ(ChannelBasisFromString(ToString(b)), b);
+  EXPECT_EQ(ToString(ChannelBasis::kFaceCoefficients), "coefficients");
+  EXPECT_THROW(ChannelBasisFromString("pca"), UsageError);
+}
+
+}  // namespace
+}  // namespace viaface::codex
