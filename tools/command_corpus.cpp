@@ -1,13 +1,15 @@
-// viaface corpus check | info | import | align | simulate | default: recited corpora.
+// viaface corpus check | info | import | align | simulate | select | default: recited corpora.
 #include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <unordered_set>
 #include <sstream>
 
 #include "commands.h"
 #include "progress.h"
 #include "viaface/acoustics/forced_aligner.h"
+#include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_check.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
@@ -18,6 +20,7 @@
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/flite_speech.h"
 #include "viaface/synth/japanese_front_end.h"
+#include "viaface/synth/script_selection.h"
 
 namespace viaface::tools {
 namespace {
@@ -201,6 +204,174 @@ void RunSimulate(SimulateArgs args, const GlobalOptions& global) {
                  std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
 }
 
+
+struct SelectArgs {
+  std::vector<std::string> pools;
+  std::string output, dev_text, keep, test_text, language = "en";
+  std::vector<std::string> exclude;
+  int count = 0, min_words = 4, max_words = 20;
+  double target_coverage = 0;
+  bool no_normalise = false;
+};
+
+std::string Percent(double share) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.1f %%", 100.0 * share);
+  return buffer;
+}
+
+void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
+  if (args.language != "en")
+    throw UsageError("--lang '" + args.language + "': only en (the triphones come from flite's English front end)");
+  if (args.target_coverage > 1) throw UsageError("--target-coverage is a share between 0 and 1, e.g. 0.9");
+  if (args.min_words < 1 || args.max_words < args.min_words)
+    throw UsageError("--min-words and --max-words: need 1 <= min <= max");
+  const auto start = std::chrono::steady_clock::now();
+  const auto note = [&](const std::string& line) {
+    if (!global.quiet) std::fprintf(stderr, "viaface: select: %s\n", line.c_str());
+  };
+
+  // Sentences that must never be selected: the dev text's own and any --exclude file's.
+  std::unordered_set<std::string> excluded;
+  std::vector<std::vector<std::string>> dev_phones;
+  if (!args.dev_text.empty())
+    for (const std::string& s : synth::ReadCandidateSentences(args.dev_text)) {
+      excluded.insert(synth::NormalisedSentence(s));
+      dev_phones.push_back(synth::EnglishPhones(s));
+    }
+  std::vector<std::vector<std::string>> test_phones;
+  if (!args.test_text.empty())
+    for (const std::string& s : synth::ReadCandidateSentences(args.test_text)) {
+      excluded.insert(synth::NormalisedSentence(s));
+      test_phones.push_back(synth::EnglishPhones(s));
+    }
+  for (const std::string& file : args.exclude)
+    for (const std::string& s : synth::ReadCandidateSentences(file)) excluded.insert(synth::NormalisedSentence(s));
+
+  std::vector<synth::Candidate> kept;
+  std::unordered_set<std::string> seen;
+  if (!args.keep.empty())
+    for (const auto& s : synth::ReadSimulationScript(args.keep, "en").sentences) {
+      if (excluded.count(synth::NormalisedSentence(s.text)))
+        throw InputError(args.keep, s.id, "the kept sentence '" + s.text + "' is in the dev or excluded text");
+      seen.insert(synth::NormalisedSentence(s.text));
+      kept.push_back({s.text, synth::EnglishPhones(s.text)});
+    }
+
+  struct PoolStats {
+    int read = 0, speakable = 0, candidates = 0, selected = 0;
+  };
+  std::vector<PoolStats> pool_stats(args.pools.size());
+  std::vector<synth::Candidate> candidates;
+  std::vector<int> candidate_pool;
+  for (std::size_t f = 0; f < args.pools.size(); ++f) {
+    for (const std::string& s : synth::ReadCandidateSentences(args.pools[f])) {
+      ++pool_stats[f].read;
+      if (!synth::IsSpeakable(s, args.min_words, args.max_words)) continue;
+      ++pool_stats[f].speakable;
+      const std::string key = synth::NormalisedSentence(s);
+      if (excluded.count(key) || !seen.insert(key).second) continue;
+      std::vector<std::string> phones;
+      try {
+        phones = synth::EnglishPhones(s);
+      } catch (const std::exception&) {
+        continue;  // flite could not read it: not a candidate
+      }
+      ++pool_stats[f].candidates;
+      candidates.push_back({s, std::move(phones)});
+      candidate_pool.push_back(static_cast<int>(f));
+    }
+    note(args.pools[f] + ": " + std::to_string(pool_stats[f].read) + " sentences, " +
+         std::to_string(pool_stats[f].speakable) + " speakable, " + std::to_string(pool_stats[f].candidates) +
+         " new candidates");
+  }
+  if (candidates.empty() && kept.empty()) throw InputError(args.pools.front(), "", "no speakable sentence in the pool");
+
+  // Weights: the dev text's triphone frequencies, else the pool's own (kept sentences included).
+  synth::TriphoneWeights weights;
+  std::string weights_from;
+  if (!args.dev_text.empty()) {
+    weights = synth::CountTriphones(dev_phones);
+    weights_from = args.dev_text;
+    if (weights.empty()) throw InputError(args.dev_text, "", "the dev text has no triphones");
+  } else {
+    std::vector<std::vector<std::string>> all;
+    for (const auto& c : kept) all.push_back(c.phones);
+    for (const auto& c : candidates) all.push_back(c.phones);
+    weights = synth::CountTriphones(all);
+    weights_from = "the pool";
+  }
+
+  synth::ScriptSelectionOptions options;
+  options.count = args.count;
+  options.target_coverage = args.target_coverage;
+  options.normalise_by_length = !args.no_normalise;
+  options.progress = [&](int size, double coverage) {
+    if (size % 100 == 0) note(std::to_string(size) + " sentences: " + Percent(coverage) + " of " + weights_from);
+  };
+  note(std::to_string(candidates.size()) + " candidates; kept sentences: " + std::to_string(kept.size()));
+  const synth::ScriptSelection selection = synth::SelectScript(candidates, kept, weights, options);
+  for (int i : selection.selected) ++pool_stats[candidate_pool[i]].selected;
+
+  // Coverage of the test text: measured on the result only, never used for the choice.
+  std::string test_report;
+  if (!args.test_text.empty()) {
+    std::vector<std::string> script_triphones;
+    for (const auto& c : kept)
+      for (const std::string& t : synth::Triphones(c.phones)) script_triphones.push_back(t);
+    for (int i : selection.selected)
+      for (const std::string& t : synth::Triphones(candidates[i].phones)) script_triphones.push_back(t);
+    test_report = "; of the test text " + args.test_text + ": " +
+                  Percent(synth::WeightedCoverage(synth::CountTriphones(test_phones), script_triphones));
+  }
+
+  // The script: a header (how it was made, where its sentences come from), then the sentences.
+  std::ostringstream out;
+  out << "# Recording script made by `viaface corpus select` (greedy selection: each step takes the\n"
+      << "# sentence whose not-yet-covered triphones weigh most per phone; weights = triphone token\n"
+      << "# frequencies of " << weights_from << ").\n";
+  out << "# Parameters: --min-words " << args.min_words << " --max-words " << args.max_words;
+  if (args.count > 0) out << " --count " << args.count;
+  if (args.target_coverage > 0) out << " --target-coverage " << args.target_coverage;
+  if (args.no_normalise) out << " --no-length-normalisation";
+  out << "\n# Pool files:";
+  for (const std::string& pool : args.pools) out << " " << pool;
+  if (!args.keep.empty()) out << "; kept script: " << args.keep;
+  out << "\n";
+  out << "# Sentences: " << kept.size() + selection.selected.size() << " (" << kept.size() << " kept, "
+      << selection.selected.size() << " selected from " << candidates.size() << " candidates).\n";
+  out << "# Triphone-token coverage of " << weights_from << ": " << Percent(selection.kept_coverage)
+      << " with the kept sentences, " << Percent(selection.final_coverage) << " in all; distinct triphones "
+      << selection.final_triphone_types << ".\n";
+  const auto provenance = [&](const std::string& file, const std::string& what) {
+    out << "#\n# " << what << " " << std::filesystem::path(file).filename().string() << ":\n";
+    for (const std::string& line : synth::LeadingComments(file)) out << "#   " << line << "\n";
+  };
+  if (!args.keep.empty()) provenance(args.keep, "Kept, first and in their order: the sentences of");
+  for (std::size_t f = 0; f < args.pools.size(); ++f)
+    provenance(args.pools[f], std::to_string(pool_stats[f].selected) + " sentences selected from");
+  for (const auto& c : kept) out << c.text << "\n";
+  for (int i : selection.selected) out << candidates[i].text << "\n";
+
+  const std::filesystem::path output = std::filesystem::absolute(args.output);
+  corpus::AtomicOutputFile file(output);
+  {
+    std::ofstream stream(file.temp_path(), std::ios::binary);
+    stream << out.str();
+    stream.close();
+    if (!stream) throw InputError(args.output, "", "cannot write the script");
+  }
+  file.Commit();
+  std::printf("%s: %zu sentences (%zu kept + %zu selected), triphone-token coverage of %s: %s (kept alone %s)%s%s\n",
+              args.output.c_str(), kept.size() + selection.selected.size(), kept.size(), selection.selected.size(),
+              weights_from.c_str(), Percent(selection.final_coverage).c_str(),
+              Percent(selection.kept_coverage).c_str(),
+              args.target_coverage > 0 && !selection.target_reached ? ", target not reached" : "",
+              test_report.c_str());
+  note("done in " + std::to_string(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()) +
+       " s");
+}
+
 }  // namespace
 
 void AddCorpusCommands(CLI::App& app, const GlobalOptions& global) {
@@ -274,6 +445,37 @@ void AddCorpusCommands(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(1, 100));
   s->add_option("--noise", simulate->options.noise_mm, "Measurement noise (mm)")->capture_default_str();
   s->callback([simulate, &global] { RunSimulate(*simulate, global); });
+
+  auto select = std::make_shared<SelectArgs>();
+  auto* sel = corpus->add_subcommand(
+      "select",
+      "Choose a recording script from a pool of candidate sentences: greedy triphone coverage, each\n"
+      "triphone weighted by its frequency in a development text (or in the pool), per phone of the\n"
+      "sentence, as for CMU ARCTIC. Pool files hold one sentence per line, or prose (split into\n"
+      "sentences); their leading '#' comments (provenance) are copied into the script's header.\n"
+      "Example: viaface corpus select pool/*.txt --keep old_script.txt --dev-text dev.txt\n"
+      "           --target-coverage 0.9 -o script.txt");
+  sel->add_option("POOL_FILE", select->pools, "Candidate sentences (text files)")->required()->check(CLI::ExistingFile);
+  sel->add_option("-o,--output", select->output, "Script file to write (replaced atomically)")->required();
+  sel->add_option("--count", select->count, "Stop at this many sentences in the script (kept ones included)")
+      ->check(CLI::Range(1, 10000000));
+  sel->add_option("--target-coverage", select->target_coverage,
+                  "Stop when this share of the weight text's triphone tokens is covered (e.g. 0.9)");
+  sel->add_option("--dev-text", select->dev_text,
+                  "Development text: triphone weights and the coverage measure (its sentences are never taken)")
+      ->check(CLI::ExistingFile);
+  sel->add_option("--keep", select->keep, "An existing script whose sentences stay first, in order")
+      ->check(CLI::ExistingFile);
+  sel->add_option("--exclude", select->exclude, "Text whose sentences must never be taken (e.g. a test text)")
+      ->check(CLI::ExistingFile);
+  sel->add_option("--test-text", select->test_text,
+                  "Held-out text: its coverage is reported, never used for the choice (its sentences are never taken)")
+      ->check(CLI::ExistingFile);
+  sel->add_option("--min-words", select->min_words, "Shortest candidate, in words")->capture_default_str();
+  sel->add_option("--max-words", select->max_words, "Longest candidate, in words")->capture_default_str();
+  sel->add_option("--lang", select->language, "Language (en)")->capture_default_str();
+  sel->add_flag("--no-length-normalisation", select->no_normalise, "Rank by raw gain, not gain per phone");
+  sel->callback([select, &global] { RunSelect(*select, global); });
 
   auto* d = corpus->add_subcommand("default",
                                    "Make (once, cached) and print the built-in default corpora (English, Japanese).\n"

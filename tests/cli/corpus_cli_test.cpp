@@ -139,4 +139,57 @@ TEST_F(CorpusCliTest, JapaneseScriptsSimulateFromRomaji) {
   EXPECT_EQ(check.exit_code, 0) << check.output;
 }
 
+// viaface corpus select on a tiny pool: filters, exclusions, kept sentences first, the header,
+// the greedy prefix property (a shorter --count gives a prefix of the longer script), determinism.
+TEST(CorpusSelectCli, SelectsAScriptFromAPool) {
+  const fs::path dir = viaface::testing::ScratchDir("corpus-select-cli");
+  std::ofstream(dir / "pool.txt") << "# written for the CLI test\n"
+                                     "The cat sat on the mat.\n"           // in the dev text: never taken
+                                     "We bought seven apples on 3 May.\n"  // a digit: not speakable
+                                     "A big map of the world hung by the window.\n"
+                                     "Please bring me my blue umbrella.\n"
+                                     "Short one.\n"                        // under --min-words
+                                     "The bay was calm and the boats were still.\n";
+  std::ofstream(dir / "dev.txt") << "The cat sat on the mat. A map of the bay was on the wall by the window.\n"
+                                    "Please bring the blue bowl to me. The boats were in the bay.\n";
+  std::ofstream(dir / "keep.txt") << "# the old script\nBirds sing in the morning.\n";
+  const std::string common = "corpus select " + Quote(dir / "pool.txt") + " --keep " + Quote(dir / "keep.txt") +
+                             " --dev-text " + Quote(dir / "dev.txt");
+  const auto run = RunViaface(common + " -o " + Quote(dir / "script.txt"));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("coverage of"), std::string::npos) << run.output;
+  const std::string script = Contents(dir / "script.txt");
+  std::vector<std::string> sentences;
+  std::istringstream lines(script);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] != '#') sentences.push_back(line);
+  ASSERT_GE(sentences.size(), 2u) << script;
+  EXPECT_LE(sentences.size(), 4u) << script;
+  EXPECT_EQ(sentences[0], "Birds sing in the morning.");
+  EXPECT_EQ(script.find("The cat sat"), std::string::npos) << script;
+  EXPECT_EQ(script.find("apples"), std::string::npos) << script;
+  EXPECT_EQ(script.find("Short one"), std::string::npos) << script;
+  EXPECT_NE(script.find("#   written for the CLI test"), std::string::npos) << script;
+  EXPECT_NE(script.find("#   the old script"), std::string::npos) << script;
+  EXPECT_NE(script.find("# Pool files: "), std::string::npos) << script;
+  // The same inputs give the same bytes.
+  ASSERT_EQ(RunViaface(common + " -o " + Quote(dir / "again.txt")).exit_code, 0);
+  EXPECT_EQ(Contents(dir / "again.txt"), script);
+  // --count 2: the kept sentence and the first selected one.
+  ASSERT_EQ(RunViaface(common + " --count 2 -o " + Quote(dir / "two.txt")).exit_code, 0);
+  const std::string two = Contents(dir / "two.txt");
+  EXPECT_NE(two.find("\nBirds sing in the morning.\n" + sentences[1] + "\n"), std::string::npos) << two;
+  EXPECT_EQ(two.find(sentences.size() > 2 ? sentences[2] : "no third sentence"), std::string::npos) << two;
+  // Usage errors exit 2; a missing output folder exits 1 and writes nothing.
+  EXPECT_EQ(RunViaface(common + " --lang ja -o " + Quote(dir / "ja.txt")).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "ja.txt"));
+  EXPECT_EQ(RunViaface(common + " -o " + Quote(dir / "no/such/dir/s.txt")).exit_code, 1);
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << entry.path();
+  const auto help = RunViaface("corpus select --help");
+  EXPECT_EQ(help.exit_code, 0);
+  EXPECT_NE(help.output.find("Example: viaface corpus select"), std::string::npos) << help.output;
+  fs::remove_all(dir);
+}
+
 }  // namespace

@@ -1,4 +1,5 @@
 #include "viaface/synth/corpus_simulation.h"
+#include "viaface/synth/script_selection.h"
 
 #include <gtest/gtest.h>
 
@@ -14,6 +15,7 @@
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/synth/builtin_head.h"
+#include "viaface/synth/espeak_speech.h"
 #include "viaface/synth/flite_speech.h"
 #include "viaface/synth/japanese_front_end.h"
 
@@ -170,9 +172,10 @@ TEST(CorpusSimulation, DefaultScriptsHaveTheirSizesAndMomotaro) {
 
 // Triphone tokens: consecutive phone triples inside each sentence, pauses excluded (a pause
 // breaks the chain). Coverage = share of the held-out text's tokens whose triphone occurs in the script.
-// The target is 90 %; the 343-sentence script reaches 75 % (measured, see the report), so
-// this asserts the measured floor until the script grows (a regression guard, not the target).
-TEST(CorpusSimulation, EnglishScriptCoversThreeQuartersOfHeldOutTriphoneTokens) {
+// The target is 90 %. The script was chosen by `viaface corpus select` with the triphone
+// weights of data/corpus/dev_prose_en.txt; the held-out text played no part in the choice (see
+// data/corpus/README.md), and it shares no sentence with the script (the next test).
+TEST(CorpusSimulation, EnglishScriptCoversNinetyPercentOfHeldOutTriphoneTokens) {
   const auto triphones = [](const std::string& text, const auto& visit) {
     std::vector<std::string> chain;
     for (const std::string& p : TranscribeWithFlite(text)) {
@@ -198,7 +201,40 @@ TEST(CorpusSimulation, EnglishScriptCoversThreeQuartersOfHeldOutTriphoneTokens) 
   ASSERT_GT(tokens, 500);
   const double coverage = static_cast<double>(covered) / tokens;
   std::cout << "held-out triphone-token coverage: " << covered << " / " << tokens << " = " << coverage << "\n";
-  EXPECT_GE(coverage, 0.75);
+  EXPECT_GE(coverage, 0.90);
+}
+
+// Held-out means held out: no sentence of the test text (nor of the development text that guided
+// the selection) is in the script. Sentences compared letters and digits only, case folded.
+TEST(CorpusSimulation, EnglishScriptSharesNoSentenceWithTheHeldOutOrDevText) {
+  std::set<std::string> script;
+  for (const ScriptSentence& s : ReadSimulationScript(DefaultScriptDir() / "script_en.txt", "en").sentences)
+    script.insert(NormalisedSentence(s.text));
+  EXPECT_GT(script.size(), 700u);
+  for (const char* name : {"heldout_prose_en.txt", "dev_prose_en.txt"}) {
+    const auto sentences = ReadCandidateSentences((DefaultScriptDir() / name).string());
+    EXPECT_GT(sentences.size(), 10u) << name;
+    for (const std::string& sentence : sentences)
+      EXPECT_EQ(script.count(NormalisedSentence(sentence)), 0u) << name << ": " << sentence;
+  }
+}
+
+// How the Japanese default sentences are timed: by espeak-ng's phoneme events (its phonemes
+// aligned one to one with the mora front end's) or, when they disagree, by the fallback mora
+// timing stretched over the audio. Measured: 61 of 61 sentences aligned (see the README).
+TEST(CorpusSimulation, JapaneseDefaultSentencesAreTimedByEspeakPhonemeEvents) {
+  const SimulationScript ja = ReadSimulationScript(DefaultScriptDir() / "script_ja.txt", "ja");
+  int aligned = 0;
+  std::vector<std::string> fallback;
+  for (const ScriptSentence& s : ja.sentences) {
+    if (SpeakJapaneseWithEspeak(ParseJapanese(s.text)).aligned) ++aligned;
+    else fallback.push_back(s.id);
+  }
+  std::cout << "Japanese default script: " << aligned << " of " << ja.sentences.size()
+            << " sentences timed by espeak-ng phoneme events, " << fallback.size() << " by mora timing";
+  for (const auto& id : fallback) std::cout << " " << id;
+  std::cout << "\n";
+  EXPECT_EQ(aligned, static_cast<int>(ja.sentences.size()));
 }
 
 TEST(CorpusSimulation, DefaultCorpusIsGeneratedOnceAndThenCached) {
