@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/htk_lab.h"
@@ -41,7 +42,7 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  for (const char* target : {"textgrid", "lab", "labels_json", "wav", "c3d"}) fs::create_directories(root / target);
+  for (const char* target : {"textgrid", "lab", "labels_json", "wav", "c3d", "vpt"}) fs::create_directories(root / target);
 
   const Labels labels = ExampleLabels();
   WriteBytes(root / "textgrid" / "long.TextGrid", FormatTextGrid(labels));
@@ -71,5 +72,40 @@ int main(int argc, char** argv) {
     const std::vector<std::uint8_t> bytes = EncodeC3d(track, {.scale = scale});
     WriteBytes(root / "c3d" / name, std::string(bytes.begin(), bytes.end()));
   }
+
+  // .vpt: a marker stream with small and extreme values, a coefficient stream, an empty one.
+  namespace codex = viaface::codex;
+  codex::ViaPointStream vpt;
+  vpt.header.model_name = "builtin";
+  vpt.header.model_fingerprint = "sha256:00ff";
+  vpt.header.channel_names = {"LIP_UPPER.x", "LIP_UPPER.y", "LIP_UPPER.z"};
+  vpt.header.duration_s = 2.0;
+  vpt.header.quantiser_steps = Eigen::Vector3d(0.1, 0.2, 0.5);
+  vpt.ticks = {0, 9, 30, 31, 120};
+  vpt.values.resize(5, 3);
+  vpt.values << 10, -20, 300, 12, -18, 290, 12, -25, 310, 5, 0, 0, -1, codex::kMaxQuantisedValue, -(1 << 20);
+  auto write_vpt = [&](const char* name, const codex::ViaPointStream& stream) {
+    const std::vector<std::uint8_t> bytes = codex::EncodeViaPointStream(stream);
+    WriteBytes(root / "vpt" / name, std::string(bytes.begin(), bytes.end()));
+  };
+  write_vpt("markers.vpt", vpt);
+  codex::ViaPointStream coefficients;
+  coefficients.header.basis = codex::ChannelBasis::kFaceCoefficients;
+  coefficients.header.channel_names = {"c1", "c2"};
+  coefficients.header.tick_rate_hz = 1000.0;
+  coefficients.header.start_time_s = 1.5;
+  coefficients.header.duration_s = 0.5;
+  coefficients.header.quantiser_steps = Eigen::Vector2d(0.01, 0.02);
+  coefficients.values.resize(40, 2);
+  for (int i = 0; i < 40; ++i) {
+    coefficients.ticks.push_back(12 * i + i % 3);
+    coefficients.values(i, 0) = static_cast<std::int64_t>(100 * std::sin(0.4 * i));
+    coefficients.values(i, 1) = static_cast<std::int64_t>(60 * std::cos(0.3 * i));
+  }
+  write_vpt("coefficients.vpt", coefficients);
+  codex::ViaPointStream empty = coefficients;
+  empty.ticks.clear();
+  empty.values.resize(0, 2);
+  write_vpt("empty.vpt", empty);
   return 0;
 }

@@ -7,6 +7,7 @@ add_executable(viaface
   command_assets.cpp
   command_bench.cpp
   command_demo.cpp
-  command_corpus.cpp)
-target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11)
+  command_corpus.cpp
+  command_viapoint.cpp)
+target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

@@ -2,13 +2,16 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "commands.h"
 #include "progress.h"
 #include "viaface/corpus/error.h"
+#include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_catalog.h"
+#include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
 
@@ -38,13 +41,14 @@ Eigen::Vector3f ParseColour(const std::string& text) {
 namespace {
 
 struct AnimateArgs {
-  std::string markers, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
+  std::string markers, viapoints, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
   std::string background = "#7a808a";
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
   int samples = 0, crf = 20;  // samples 0: 4 for a still, 1 for a movie
   std::string preset = "veryfast";
   bool no_audio = false;
+  bool face_given = false;  // --face on the command line (else a coefficient stream picks its own)
 };
 
 void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
@@ -61,15 +65,33 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   options.ignore_markers = args.ignore_markers;
   options.x264_preset = args.preset;
   options.crf = args.crf;
-  if (args.audio.empty() && !args.no_audio)
+  if (args.markers.empty() == args.viapoints.empty())
+    throw UsageError("animate needs exactly one of --markers FILE and --viapoints FILE.vpt");
+  const bool from_viapoints = !args.viapoints.empty();
+  // A via-point stream carries no audio of its own, so a silent movie needs no --no-audio.
+  if (args.audio.empty() && !args.no_audio && !from_viapoints)
     throw UsageError("animate needs --audio FILE (or --no-audio for a silent movie)");
 
-  corpus::MarkerFileOptions read;
-  read.head_markers = args.head_markers;
-  const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers, read);
-  const auto model_path = synth::ResolveFaceModel(args.face, {});
-  const synth::FaceModel model = synth::FaceModel::Load(model_path);
-  const synth::FaceDrive drive = synth::PrepareFaceDrive(track, model, options, args.markers);
+  std::optional<synth::FaceModel> loaded;
+  std::optional<synth::FaceDrive> prepared;
+  if (from_viapoints) {
+    // Decoded motion: head fixed (the stream codes the face only). A coefficient stream is
+    // rendered with its own face model unless --face names one (checked by fingerprint).
+    const codex::ViaPointStream stream = codex::ReadViaPointFile(args.viapoints);
+    std::string face = args.face;
+    if (!args.face_given && stream.header.basis == codex::ChannelBasis::kFaceCoefficients)
+      face = stream.header.model_name;
+    loaded = synth::FaceModel::Load(synth::ResolveFaceModel(face, {}));
+    prepared = synth::FaceDriveFromViaPoints(stream, *loaded, options.fps, args.viapoints);
+  } else {
+    corpus::MarkerFileOptions read;
+    read.head_markers = args.head_markers;
+    const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers, read);
+    loaded = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+    prepared = synth::PrepareFaceDrive(track, *loaded, options, args.markers);
+  }
+  const synth::FaceModel& model = *loaded;
+  const synth::FaceDrive& drive = *prepared;
 
   if (args.still_s >= 0.0) {
     synth::AnimateStill(model, drive, args.still_s, args.output, options);
@@ -79,7 +101,7 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   Progress progress("animate", global.quiet);
   options.progress = [&](int done, int total) { progress.Update(done, total); };
   std::optional<std::filesystem::path> audio;
-  if (!args.no_audio) audio = args.audio;
+  if (!args.no_audio && !args.audio.empty()) audio = args.audio;
   const auto summary = synth::AnimateToMovie(model, drive, audio, args.output, options);
   progress.Done();
   if (!global.quiet) {
@@ -100,13 +122,19 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("animate",
                                  "Drive the face from measured marker trajectories and mux the recording's audio.\n"
                                  "Example: viaface animate --markers take1.csv --audio take1.wav -o take1.mp4\n"
-                                 "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png");
-  cmd->add_option("--markers", args->markers, "Marker file: viaface CSV/TSV (time_s, then NAME.x,NAME.y,NAME.z in mm), C3D, Qualisys TSV")
-      ->required();
+                                 "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png\n"
+                                 "         viaface animate --viapoints take1.vpt --audio take1.wav -o decoded.mp4");
+  cmd->add_option("--markers", args->markers,
+                  "Marker file: viaface CSV/TSV (time_s, then NAME.x,NAME.y,NAME.z in mm), C3D, Qualisys TSV");
+  cmd->add_option("--viapoints", args->viapoints,
+                  "Instead of --markers: a .vpt via-point stream, decoded and rendered with the head fixed "
+                  "(audio optional)");
   cmd->add_option("--audio", args->audio, "The recording's audio (WAV, FLAC, ...)");
   cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");
-  cmd->add_option("--face", args->face, "Face: auto, builtin, ict, makehuman, or a .vfm model file")
-      ->capture_default_str();
+  auto* face = cmd->add_option("--face", args->face,
+                               "Face: auto, builtin, ict, makehuman, or a .vfm model file (with --viapoints and a "
+                               "coefficient stream: the stream's own face by default)")
+                   ->capture_default_str();
   cmd->add_option("--head", args->head, "Head motion: natural, fixed, or scaled:K")->capture_default_str();
   cmd->add_option("--head-markers", args->head_markers, "Names of head markers (if the CSV header does not say)")
       ->delimiter(',');
@@ -131,7 +159,10 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--still", args->still_s, "Write the frame at this time (s) as a PNG instead of a movie");
   cmd->add_option("-o,--output", args->output, "Output: .mp4 (H.264 + AAC), .mkv (H.264 + PCM), or .png with --still")
       ->required();
-  cmd->callback([args, &global] { RunAnimate(*args, global); });
+  cmd->callback([args, face, &global] {
+    args->face_given = face->count() > 0;
+    RunAnimate(*args, global);
+  });
 }
 
 }  // namespace viaface::tools

@@ -1,7 +1,9 @@
-// viaface bench render: frames per second for rendering alone and for render + encode.
+// viaface bench render | corpus | viapoint: rendering frames per second, corpus import throughput,
+// via-point extraction speed.
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +20,9 @@
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/posture_sequence.h"
+#include "viaface/synth/viapoint_coding.h"
+#include "viaface/codex/viapoint_encoder.h"
+#include "viaface/corpus/corpus_manifest.h"
 
 namespace viaface::tools {
 namespace {
@@ -107,6 +112,73 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
   }
 }
 
+struct BenchViaPointArgs {
+  std::string corpus;
+  int utterances = 20;
+  double error_mm = 1.0;
+  std::string basis = "markers";
+  std::string face = "builtin";
+};
+
+// Extraction speed on the held-out end of a corpus (the default simulated one: 18 face markers at
+// 60 Hz): extraction alone (greedy insertion, least squares, Ceres time refinement, pruning), then
+// the whole encoder (extraction, quantisation, the check of the decoded stream).
+void RunBenchViaPoint(const BenchViaPointArgs& args, const GlobalOptions& global) {
+  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  std::filesystem::path dir = args.corpus;
+  if (dir.empty()) dir = synth::EnsureDefaultCorpus(model).en;
+  const corpus::Corpus corpus = corpus::LoadCorpus(dir);
+  const codex::ChannelBasis basis = codex::ChannelBasisFromString(args.basis);
+  const int n = corpus.utterance_count();
+  const int first = std::max(0, n - args.utterances);
+  corpus::UtteranceLoadOptions load;
+  load.audio = load.labels = false;
+  std::vector<synth::ViaPointChannels> recordings;
+  double seconds = 0;
+  int markers = 0;
+  double rate = 0;
+  for (int i = first; i < n; ++i) {
+    auto utterance = corpus.LoadUtterance(i, load);
+    if (!utterance.markers) continue;
+    synth::ViaPointChannelOptions options;
+    options.basis = basis;
+    options.model = &model;
+    recordings.push_back(synth::ChannelsFromTrack(*utterance.markers, utterance.id, options));
+    seconds += recordings.back().duration_s();
+    markers = static_cast<int>(recordings.back().marker_names.size());
+    rate = recordings.back().rate_hz;
+  }
+  if (recordings.empty()) throw InputError(dir.string(), "", "no utterance with markers to benchmark on");
+  std::printf("machine: %s\n", MachineDescription().c_str());
+  std::printf("%s: utterances %d-%d of %d, %.1f s of data, %d face markers at %g Hz, %s basis, %.3g mm RMS bound\n",
+              dir.c_str(), first + 1, n, n, seconds, markers, rate, args.basis.c_str(), args.error_mm);
+  std::fflush(stdout);
+
+  double extraction_s = 0, encode_s = 0;
+  long arrays = 0, bits = 0;
+  Progress progress("bench viapoint", global.quiet);
+  for (std::size_t r = 0; r < recordings.size(); ++r) {
+    const auto& c = recordings[r];
+    const codex::EncoderOptions options = synth::ViaPointEncoderOptions(c, args.error_mm, codex::ErrorMeasure::kRms);
+    auto start = std::chrono::steady_clock::now();
+    const auto extraction = codex::ExtractViaPoints(c.channels, c.rate_hz, c.start_time_s, options.extraction);
+    extraction_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    start = std::chrono::steady_clock::now();
+    const auto encoded = codex::EncodeTrajectory(c.channels, c.rate_hz, c.start_time_s, options);
+    encode_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    codex::StreamSize size;
+    codex::EncodeViaPointStream(encoded.stream, &size);
+    arrays += encoded.stream.array_count();
+    bits += size.payload_bits;
+    (void)extraction;
+    progress.Update(static_cast<long>(r + 1), static_cast<long>(recordings.size()));
+  }
+  progress.Done();
+  std::printf("extraction:             %.2f s wall, %.1f s of data per s\n", extraction_s, seconds / extraction_s);
+  std::printf("encode (+ quantise, check): %.2f s wall, %.1f s of data per s\n", encode_s, seconds / encode_s);
+  std::printf("coded: %.2f arrays/s, %.1f bits/s\n", arrays / seconds, bits / seconds);
+}
+
 }  // namespace
 
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
@@ -138,6 +210,17 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
     std::printf("%s: %d utterances, %.2f min of marker data, import + head-motion removal in %.2f s: %.1f min/s\n",
                 dir.c_str(), result.utterances, result.data_minutes, result.wall_s, result.minutes_per_s);
   });
+
+  auto vp = std::make_shared<BenchViaPointArgs>();
+  auto* v = bench->add_subcommand("viapoint",
+                                  "Via-point extraction speed (seconds of 60 Hz, 18-marker data per second of wall time).\n"
+                                  "Example: viaface bench viapoint --utterances 20      (the built-in English corpus)");
+  v->add_option("--corpus", vp->corpus, "Corpus folder (default: the built-in English corpus)");
+  v->add_option("--utterances", vp->utterances, "The last N utterances")->capture_default_str()->check(CLI::Range(1, 100000));
+  v->add_option("--error", vp->error_mm, "RMS error bound (mm)")->capture_default_str()->check(CLI::Range(1e-3, 100.0));
+  v->add_option("--basis", vp->basis, "markers or coefficients")->capture_default_str();
+  v->add_option("--face", vp->face, "Face model (head registration; the coefficients)")->capture_default_str();
+  v->callback([vp, &global] { RunBenchViaPoint(*vp, global); });
 }
 
 }  // namespace viaface::tools

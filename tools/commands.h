@@ -21,6 +21,7 @@ void AddAssetsCommands(CLI::App& app, const GlobalOptions& global);
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global);
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
 void AddCorpusCommands(CLI::App& app, const GlobalOptions& global);
+void AddViaPointCommands(CLI::App& app, const GlobalOptions& global);
 
 /// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
 Eigen::Vector3f ParseColour(const std::string& text);

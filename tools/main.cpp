@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   AddBenchCommands(app, global);
   AddDemoCommand(app, global);
   AddCorpusCommands(app, global);
+  AddViaPointCommands(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

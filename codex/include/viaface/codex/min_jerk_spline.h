@@ -40,8 +40,11 @@ class MinJerkSpline {
   const Eigen::MatrixXd& accelerations() const;  // n × C at the via points
 
  private:
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   ViaPointArrays via_;
   Eigen::MatrixXd velocity_, acceleration_;
+  // Row-major copies: evaluation combines whole rows (all channels of one via point).
+  RowMajorMatrix position_rows_, velocity_rows_, acceleration_rows_;
 };
 
 /// The spline as a linear map of the via-point positions, with zero end velocity and

@@ -31,6 +31,17 @@ struct ViaPointStreamHeader {
   Eigen::VectorXd quantiser_steps;  // C, channel units per quantiser step (> 0)
 };
 
+/// Limits of the format (docs/vpt.md); the encoder refuses, the decoder rejects, anything beyond.
+inline constexpr int kMaxStreamChannels = 4096;
+inline constexpr std::int64_t kMaxStreamArrays = 10'000'000;
+/// |quantised value| < 2^28, so a prediction residual stays within the integer coder's 2^30.
+inline constexpr std::int64_t kMaxQuantisedValue = (std::int64_t{1} << 28) - 1;
+inline constexpr double kMaxTickRateHz = 1e6;
+inline constexpr double kMaxQuantiserStep = 1e6;
+/// duration_s · tick_rate_hz at most this, so every tick and tick step fits the integer coder.
+inline constexpr double kMaxStreamTicks = (1 << 30) - 1;
+inline constexpr double kMaxStartTimeS = 1e9;  // |start_time_s|
+
 /// Via-point arrays in quantised form: times as ticks, values as multiples of the steps.
 struct ViaPointStream {
   ViaPointStreamHeader header;
@@ -40,9 +51,14 @@ struct ViaPointStream {
   int array_count() const { return static_cast<int>(ticks.size()); }
 };
 
-/// Rounds times to ticks and values to steps. Two via points that round to the same tick are
-/// refused (std::invalid_argument): the caller chooses a tick rate fine enough.
+/// Rounds times to ticks, tick = round((t − start_time_s) · tick_rate_hz), and values to steps,
+/// q = round(x / step): the error is at most half a tick and half a step. Refused with
+/// std::invalid_argument: two via points that round to the same tick (the caller chooses a tick
+/// rate fine enough), a time before the start or after start + duration (beyond half a tick), a
+/// non-finite value or one beyond kMaxQuantisedValue steps, a header whose channel names or
+/// steps do not match the arrays' channels (the other limits are checked when encoding).
 ViaPointStream Quantise(const ViaPointArrays& via, const ViaPointStreamHeader& header);
+/// t = start_time_s + tick / tick_rate_hz, x = q · step.
 ViaPointArrays Dequantise(const ViaPointStream& stream);
 
 struct StreamSize {
@@ -52,7 +68,8 @@ struct StreamSize {
 };
 
 /// The file bytes: magic, version, header, payload (arithmetic-coded prediction residuals),
-/// CRC-32. Deterministic.
+/// CRC-32. Deterministic. Throws std::invalid_argument for a stream the format cannot hold
+/// (inconsistent sizes, ticks not strictly increasing or outside the duration, limits above).
 std::vector<std::uint8_t> EncodeViaPointStream(const ViaPointStream& stream, StreamSize* size = nullptr);
 /// Refuses a bad magic, a newer version, a truncated or corrupt stream, a CRC mismatch or
 /// impossible contents with InputError(name, "byte N" or "array K", cause). Never crashes.
@@ -62,5 +79,9 @@ ViaPointStream DecodeViaPointStream(std::span<const std::uint8_t> bytes, const s
 /// Atomic write (temporary file + rename; an existing file survives a failure).
 void WriteViaPointFile(const std::filesystem::path& path, const ViaPointStream& stream);
 ViaPointStream ReadViaPointFile(const std::filesystem::path& path, StreamSize* size = nullptr);
+
+/// CRC-32 (IEEE 802.3, zlib's and PNG's: reflected polynomial 0xEDB88320, initial value and final
+/// xor 0xFFFFFFFF) — the .vpt trailer. Crc32("123456789") = 0xCBF43926.
+std::uint32_t Crc32(std::span<const std::uint8_t> bytes);
 
 }  // namespace viaface::codex
