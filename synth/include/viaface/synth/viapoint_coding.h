@@ -68,8 +68,8 @@ std::string MarkerSetFingerprint(const std::vector<std::string>& marker_names);
 std::vector<std::string> FaceMarkerNames(const FaceModel& model);
 
 /// What `viaface viapoint encode` does: error spec in mm on the face markers (through the output
-/// map for coefficients), the header, and a smallest via-point interval of one frame or one tick,
-/// whichever is longer (two via points may not share a tick).
+/// map for coefficients), the header, and the encoder's default smallest via-point interval
+/// (1/15 s, relaxed towards one frame or tick only when the motion needs it).
 codex::EncoderOptions ViaPointEncoderOptions(const ViaPointChannels& channels, double error_bound,
                                              codex::ErrorMeasure measure);
 
