@@ -1,6 +1,5 @@
-// The .vpt trailer checksum: table-driven CRC-32 (one table of 256 entries, built at compile
-// time), as in RFC 1952 section 8.
-#include "viaface/codex/viapoint_stream.h"
+// Table-driven CRC-32 (one table of 256 entries, built at compile time), as in RFC 1952 section 8.
+#include "viaface/codex/crc32.h"
 
 #include <array>
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <string>
 
+#include "viaface/codex/crc32.h"
 #include "viaface/corpus/error.h"
 #include "viaface/synth/face_assets.h"
 
@@ -188,18 +189,7 @@ class Inflater {
 
 // CRC-32 (ISO 3309, reflected polynomial 0xEDB88320), as zip stores it per member.
 std::uint32_t Crc32(const std::string& bytes) {
-  static const auto table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t n = 0; n < 256; ++n) {
-      std::uint32_t c = n;
-      for (int k = 0; k < 8; ++k) c = (c & 1) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[n] = c;
-    }
-    return t;
-  }();
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (unsigned char b : bytes) crc = table[(crc ^ b) & 0xFF] ^ (crc >> 8);
-  return crc ^ 0xFFFFFFFFu;
+  return codex::Crc32({reinterpret_cast<const std::uint8_t*>(bytes.data()), bytes.size()});
 }
 
 std::uint32_t Le(const std::string& b, std::size_t at, int bytes) {

@@ -27,6 +27,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/codex/crc32.h"
 #include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/error.h"
 #include "viaface/synth/face_model.h"
@@ -46,20 +47,7 @@ constexpr std::size_t kPreambleBytes = 32;  // magic, version, flags, header len
 constexpr std::size_t kChecksumBytes = 4;
 
 /// CRC-32 with the reflected IEEE polynomial 0xEDB88320 (the one zlib and PNG use).
-std::uint32_t Crc32(const std::uint8_t* data, std::size_t size) {
-  static const std::array<std::uint32_t, 256> table = [] {
-    std::array<std::uint32_t, 256> t{};
-    for (std::uint32_t i = 0; i < 256; ++i) {
-      std::uint32_t c = i;
-      for (int k = 0; k < 8; ++k) c = (c & 1u) ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-      t[i] = c;
-    }
-    return t;
-  }();
-  std::uint32_t crc = 0xFFFFFFFFu;
-  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
-  return crc ^ 0xFFFFFFFFu;
-}
+std::uint32_t Crc32(const std::uint8_t* data, std::size_t size) { return codex::Crc32({data, size}); }
 
 template <class T>
 void AppendRaw(std::vector<std::uint8_t>& out, const T& value) {

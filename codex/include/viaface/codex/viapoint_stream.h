@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/codex/crc32.h"  // the trailer checksum
 #include "viaface/codex/via_points.h"
 
 namespace viaface::codex {
@@ -79,9 +80,5 @@ ViaPointStream DecodeViaPointStream(std::span<const std::uint8_t> bytes, const s
 /// Atomic write (temporary file + rename; an existing file survives a failure).
 void WriteViaPointFile(const std::filesystem::path& path, const ViaPointStream& stream);
 ViaPointStream ReadViaPointFile(const std::filesystem::path& path, StreamSize* size = nullptr);
-
-/// CRC-32 (IEEE 802.3, zlib's and PNG's: reflected polynomial 0xEDB88320, initial value and final
-/// xor 0xFFFFFFFF) — the .vpt trailer. Crc32("123456789") = 0xCBF43926.
-std::uint32_t Crc32(std::span<const std::uint8_t> bytes);
 
 }  // namespace viaface::codex
