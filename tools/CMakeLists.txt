@@ -8,6 +8,9 @@ add_executable(viaface
   command_bench.cpp
   command_demo.cpp
   command_corpus.cpp
-  command_viapoint.cpp)
+  command_viapoint.cpp
+  command_codex.cpp
+  command_bench_codex.cpp
+  command_say.cpp)
 target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

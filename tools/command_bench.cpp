@@ -221,6 +221,9 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
   v->add_option("--basis", vp->basis, "markers or coefficients")->capture_default_str();
   v->add_option("--face", vp->face, "Face model (head registration; the coefficients)")->capture_default_str();
   v->callback([vp, &global] { RunBenchViaPoint(*vp, global); });
+
+  AddBenchSayCommand(*bench, global);
+  AddBenchCodexCommand(*bench, global);
 }
 
 }  // namespace viaface::tools

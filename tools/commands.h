@@ -22,6 +22,11 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global);
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
 void AddCorpusCommands(CLI::App& app, const GlobalOptions& global);
 void AddViaPointCommands(CLI::App& app, const GlobalOptions& global);
+void AddCodexCommands(CLI::App& app, const GlobalOptions& global);   // command_codex.cpp
+void AddSayCommand(CLI::App& app, const GlobalOptions& global);      // command_say.cpp
+/// `viaface bench say` and `viaface bench codex`, added to the bench group by AddBenchCommands.
+void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global);    // command_say.cpp
+void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // command_bench_codex.cpp
 
 /// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
 Eigen::Vector3f ParseColour(const std::string& text);

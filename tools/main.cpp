@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   AddDemoCommand(app, global);
   AddCorpusCommands(app, global);
   AddViaPointCommands(app, global);
+  AddCodexCommands(app, global);
+  AddSayCommand(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
