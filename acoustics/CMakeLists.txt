@@ -1,4 +1,5 @@
-# acoustics: speech analysis and forced alignment (PocketSphinx). Depends on corpus.
+# acoustics: speech analysis (LPC, LSP, pitch), the linear face-to-acoustics model, speech
+# synthesis from its parameters, and forced alignment (PocketSphinx). Depends on corpus.
 pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
 # Debian's pocketsphinx.pc names /usr/include/sphinxbase, which does not exist (the headers are
 # under the multiarch folder), and CMake refuses imported targets with missing folders: keep
@@ -14,4 +15,4 @@ add_library(acoustics STATIC ${ACOUSTICS_SOURCES})
 target_include_directories(acoustics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                      PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src ${POCKETSPHINX_EXISTING_INCLUDE_DIRS})
 target_link_directories(acoustics PRIVATE ${POCKETSPHINX_LIBRARY_DIRS})
-target_link_libraries(acoustics PUBLIC corpus PRIVATE ${POCKETSPHINX_LIBRARIES})
+target_link_libraries(acoustics PUBLIC corpus Eigen3::Eigen PRIVATE ${POCKETSPHINX_LIBRARIES} nlohmann_json::nlohmann_json)
