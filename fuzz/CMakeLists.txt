@@ -16,6 +16,7 @@ endforeach()
 
 # Libraries a target needs beyond corpus (the readers' library), by target name.
 set(VIAFACE_FUZZ_LIBS_vpt_fuzz codex)
+set(VIAFACE_FUZZ_LIBS_codex_fuzz codex)
 
 file(GLOB VIAFACE_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_fuzz.cpp)
 set(VIAFACE_FUZZ_TARGETS "")

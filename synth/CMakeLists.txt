@@ -1,9 +1,10 @@
-# synth: face model and estimator, faces (built-in, imported), the animate pipeline.
+# synth: face model and estimator, faces (built-in, imported), the animate pipeline, and the glue
+# from corpora and face motion to acoustics (face_acoustics). Links corpus, codex, render, acoustics.
 file(GLOB SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(synth STATIC ${SYNTH_SOURCES})
 target_include_directories(synth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(synth PUBLIC corpus codex render Eigen3::Eigen
+target_link_libraries(synth PUBLIC corpus codex render acoustics Eigen3::Eigen
                             PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto CURL::libcurl Threads::Threads)
 # Where the project's own face data (recipes, marker placements) lives in the source tree;
 # installed copies are looked up beside the binary first.

@@ -2,6 +2,7 @@
 add_executable(viaface
   main.cpp
   progress.cpp
+  bench_machine.cpp
   command_animate.cpp
   command_face.cpp
   command_assets.cpp
@@ -11,6 +12,7 @@ add_executable(viaface
   command_viapoint.cpp
   command_codex.cpp
   command_bench_codex.cpp
-  command_say.cpp)
+  command_say.cpp
+  command_acoustics.cpp)
 target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

@@ -11,6 +11,7 @@
 #include <memory>
 #include <thread>
 
+#include "bench_machine.h"
 #include "commands.h"
 #include "progress.h"
 #include "viaface/corpus/error.h"
@@ -26,21 +27,6 @@
 
 namespace viaface::tools {
 namespace {
-
-std::string MachineDescription() {
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);)
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  char text[512];
-  std::snprintf(text, sizeof text, "%s, %u cores, %.0f GiB", cpu.c_str(), std::thread::hardware_concurrency(),
-                static_cast<double>(pages) * page / (1024.0 * 1024 * 1024));
-  return text;
-}
 
 struct BenchArgs {
   std::vector<std::string> faces{"builtin", "ict"};

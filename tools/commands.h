@@ -23,6 +23,7 @@ void AddDemoCommand(CLI::App& app, const GlobalOptions& global);
 void AddCorpusCommands(CLI::App& app, const GlobalOptions& global);
 void AddViaPointCommands(CLI::App& app, const GlobalOptions& global);
 void AddCodexCommands(CLI::App& app, const GlobalOptions& global);   // command_codex.cpp
+void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global);  // command_acoustics.cpp
 void AddSayCommand(CLI::App& app, const GlobalOptions& global);      // command_say.cpp
 /// `viaface bench say` and `viaface bench codex`, added to the bench group by AddBenchCommands.
 void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global);    // command_say.cpp

@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   AddCorpusCommands(app, global);
   AddViaPointCommands(app, global);
   AddCodexCommands(app, global);
+  AddAcousticsCommands(app, global);
   AddSayCommand(app, global);
   try {
     app.parse(argc, argv);

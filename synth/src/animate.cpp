@@ -29,45 +29,39 @@ Eigen::Matrix4f ToMatrix(const corpus::RigidTransform& t) {
   return m;
 }
 
-// Frame rate as a rational for the encoder: integers exactly, NTSC-style rates as N/1001.
-std::pair<int, int> RateAsRational(double fps) {
+}  // namespace
+
+std::pair<int, int> FrameRateAsRational(double fps) {
   if (std::abs(fps - std::round(fps)) < 1e-9) return {static_cast<int>(std::lround(fps)), 1};
   const double ntsc = fps * 1001.0;
   if (std::abs(ntsc - std::round(ntsc)) < 1e-3 * 1001.0) return {static_cast<int>(std::lround(ntsc)), 1001};
   return {static_cast<int>(std::lround(fps * 1000.0)), 1000};
 }
 
-// Shapes along the drive: the estimator per frame (gap-aware), holding the last shape
-// through frames where every face marker is missing.
-class ShapeStream {
- public:
-  ShapeStream(const FaceModel& model, const FaceDrive& drive) : model_(model), drive_(drive) {
-    coeffs_ = Eigen::VectorXd::Zero(model.component_count());
-  }
-  Eigen::Matrix3Xf PositionsAt(int frame) {
-    const Eigen::VectorXd p = drive_.face_markers.row(frame).transpose();
-    const int markers = static_cast<int>(p.size() / 3);
-    std::vector<bool> present(markers);
-    int present_count = 0;
-    for (int m = 0; m < markers; ++m) {
-      present[m] = std::isfinite(p[3 * m]) && std::isfinite(p[3 * m + 1]) && std::isfinite(p[3 * m + 2]);
-      present_count += present[m];
-    }
-    if (present_count == markers) {
-      coeffs_ = model_.CoefficientsFromFaceMarkers(p);
-    } else if (present_count > 0) {
-      coeffs_ = model_.CoefficientsFromFaceMarkers(p, present);
-    }  // else: hold the previous coefficients
-    return model_.RenderPositions(model_.ShapeFromCoefficients(coeffs_));
-  }
+FaceFrameRenderer::FaceFrameRenderer(const FaceModel& model, const render::RenderOptions& options)
+    : model_(model), renderer_(model.topology(), options), coeffs_(Eigen::VectorXd::Zero(model.component_count())) {
+  renderer_.FrameCamera(model.RenderPositions(model.mean()));
+}
 
- private:
-  const FaceModel& model_;
-  const FaceDrive& drive_;
-  Eigen::VectorXd coeffs_;
-};
+Eigen::Matrix3Xf FaceFrameRenderer::Positions(const Eigen::VectorXd& p) {
+  const int markers = static_cast<int>(p.size() / 3);
+  std::vector<bool> present(markers);
+  int present_count = 0;
+  for (int m = 0; m < markers; ++m) {
+    present[m] = std::isfinite(p[3 * m]) && std::isfinite(p[3 * m + 1]) && std::isfinite(p[3 * m + 2]);
+    present_count += present[m];
+  }
+  if (present_count == markers) {
+    coeffs_ = model_.CoefficientsFromFaceMarkers(p);
+  } else if (present_count > 0) {
+    coeffs_ = model_.CoefficientsFromFaceMarkers(p, present);
+  }  // else: hold the previous coefficients
+  return model_.RenderPositions(model_.ShapeFromCoefficients(coeffs_));
+}
 
-}  // namespace
+const render::Image& FaceFrameRenderer::Render(const Eigen::VectorXd& face_markers, const Eigen::Matrix4f& head_pose) {
+  return renderer_.Render(Positions(face_markers), head_pose);
+}
 
 HeadMode ParseHeadMode(const std::string& text) {
   HeadMode mode;
@@ -219,18 +213,16 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, co
   render::MovieOptions movie;
   movie.width = options.render.width;
   movie.height = options.render.height;
-  std::tie(movie.fps_num, movie.fps_den) = RateAsRational(drive.fps);
+  std::tie(movie.fps_num, movie.fps_den) = FrameRateAsRational(drive.fps);
   movie.x264_preset = options.x264_preset;
   movie.crf = options.crf;
   movie.audio_rate_hz = has_audio ? audio.rate_hz : 0;
   render::MovieWriter writer(output, movie);
 
-  render::Renderer renderer(model.topology(), options.render);
-  renderer.FrameCamera(model.RenderPositions(model.mean()));
-  ShapeStream shapes(model, drive);
+  FaceFrameRenderer faces(model, options.render);
   std::size_t audio_written = 0;
   for (int f = 0; f < summary.frames; ++f) {
-    writer.AddFrame(renderer.Render(shapes.PositionsAt(f), drive.head_pose[f]));
+    writer.AddFrame(faces.Render(drive.face_markers.row(f).transpose(), drive.head_pose[f]));
     if (has_audio) {  // the audio of this frame's span, so the muxer never waits long
       const auto until = std::min(audio.samples.size(),
                                   static_cast<std::size_t>(std::llround((f + 1) / drive.fps * audio.rate_hz)));
@@ -252,15 +244,13 @@ void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s,
   if (!(time_s >= 0.0 && time_s <= duration))
     throw UsageError("--still " + std::to_string(time_s) + ": the markers span 0 to " + std::to_string(duration) + " s");
   const int frame = std::clamp(static_cast<int>(std::lround(time_s * drive.fps)), 0, frames - 1);
-  render::Renderer renderer(model.topology(), options.render);
-  renderer.FrameCamera(model.RenderPositions(model.mean()));
-  ShapeStream shapes(model, drive);
+  FaceFrameRenderer faces(model, options.render);
   // The estimator is memoryless except for frames without markers: walk back to the last
   // frame that had any, so a still matches the movie frame exactly.
   int start = frame;
   while (start > 0 && !drive.face_markers.row(start).array().isFinite().any()) --start;
-  for (int f = start; f < frame; ++f) shapes.PositionsAt(f);
-  render::WritePng(output, renderer.Render(shapes.PositionsAt(frame), drive.head_pose[frame]));
+  for (int f = start; f < frame; ++f) faces.Positions(drive.face_markers.row(f).transpose());
+  render::WritePng(output, faces.Render(drive.face_markers.row(frame).transpose(), drive.head_pose[frame]));
 }
 
 }  // namespace viaface::synth

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <mutex>
+#include <set>
 
 #include "viaface/corpus/error.h"
 
@@ -32,7 +33,59 @@ cst_utterance* ApplyModule(cst_utterance* utterance, const char* name, cst_uttfu
   return function != nullptr ? function(utterance) : utterance;
 }
 
+const cst_lexicon* Lexicon(cst_voice* voice) {
+  const cst_val* value = feat_val(voice->features, "lexicon");
+  if (value == nullptr) throw InputError("flite", "", "the cmu_us_slt voice has no lexicon");
+  return val_lexicon(value);
+}
+
+// A lexicon or letter-to-sound phone without its stress digit ("aa1" → "aa").
+std::string WithoutStress(std::string phone) {
+  while (!phone.empty() && phone.back() >= '0' && phone.back() <= '9') phone.pop_back();
+  return phone;
+}
+
 }  // namespace
+
+std::vector<std::string> FlitePhoneInventory() {
+  std::lock_guard lock(flite_mutex);
+  cst_voice* voice = Voice();
+  if (voice == nullptr) throw InputError("flite", "", "cannot load the cmu_us_slt voice");
+  const cst_lexicon* lexicon = Lexicon(voice);
+  const cst_val* phoneset_value = feat_val(voice->features, "phoneset");
+  if (phoneset_value == nullptr) throw InputError("flite", "", "the cmu_us_slt voice has no phone set");
+  const cst_phoneset* phoneset = val_phoneset(phoneset_value);
+  std::set<std::string> phones{phoneset->silence};
+  // Epsilon entries ("_epsilon_", "epsilon") mean "no phone" in flite's tables.
+  const auto add = [&](const char* name) {
+    std::string text(name);
+    if (text.find("epsilon") != std::string::npos) return;
+    // Letter-to-sound outputs may be several phones joined by '-' ("w-ey1", "k-s").
+    for (size_t start = 0; start <= text.size();) {
+      const size_t end = std::min(text.find('-', start), text.size());
+      if (end > start) phones.insert(WithoutStress(text.substr(start, end - start)));
+      start = end + 1;
+    }
+  };
+  for (int i = 0; lexicon->phone_table != nullptr && lexicon->phone_table[i] != nullptr; ++i) add(lexicon->phone_table[i]);
+  if (lexicon->lts_rule_set != nullptr)
+    for (int i = 0; lexicon->lts_rule_set->phone_table[i] != nullptr; ++i) add(lexicon->lts_rule_set->phone_table[i]);
+  for (int i = 0; lexicon->addenda != nullptr && lexicon->addenda[i] != nullptr; ++i)
+    for (int j = 1; lexicon->addenda[i][j] != nullptr; ++j) add(lexicon->addenda[i][j]);
+  // (flite's phone_id returns 0, not -1, for an unknown name: compare the names themselves.)
+  const std::set<std::string> voice_phones(phoneset->phonenames, phoneset->phonenames + phoneset->num_phones);
+  for (const std::string& phone : phones)
+    if (!voice_phones.count(phone))
+      throw InputError("flite", "phone '" + phone + "'", "the lexicon uses a phone the voice's phone set lacks");
+  return {phones.begin(), phones.end()};
+}
+
+bool InFliteLexicon(const std::string& word) {
+  std::lock_guard lock(flite_mutex);
+  cst_voice* voice = Voice();
+  if (voice == nullptr) throw InputError("flite", "", "cannot load the cmu_us_slt voice");
+  return in_lex(Lexicon(voice), word.c_str(), nullptr, nullptr) != 0;
+}
 
 std::vector<std::string> TranscribeWithFlite(const std::string& text) {
   std::vector<std::string> phones;

@@ -2,6 +2,7 @@
 
 #include <cassert>
 #include <map>
+#include <set>
 #include <string>
 
 #include "viaface/corpus/error.h"
@@ -323,6 +324,16 @@ std::vector<std::string> MoraePhonemes(const std::vector<Mora>& morae) {
     for (const std::string& p : mora.phonemes) phonemes.push_back(p);
   }
   return phonemes;
+}
+
+std::vector<std::string> JapanesePhonemeInventory() {
+  std::set<std::string> phonemes{"N", "Q", "pau"};
+  for (const Syllable& s : kSyllables) {
+    if (s.consonant[0] != '\0') phonemes.insert(s.consonant);
+    phonemes.insert(s.vowel);
+    phonemes.insert(std::string(s.vowel) + ":");
+  }
+  return {phonemes.begin(), phonemes.end()};
 }
 
 std::vector<PhoneSegment> MoraTimedPhones(const std::vector<Mora>& morae, const MoraTimingOptions& options) {

@@ -1,5 +1,5 @@
 # End-to-end tests: run the viaface binary and check what a user gets (streams, durations, pixels).
-add_executable(cli_test cli_test.cpp corpus_cli_test.cpp viapoint_cli_test.cpp codex_cli_test.cpp say_cli_test.cpp)
+add_executable(cli_test cli_test.cpp corpus_cli_test.cpp viapoint_cli_test.cpp codex_cli_test.cpp say_cli_test.cpp acoustics_cli_test.cpp)
 target_link_libraries(cli_test PRIVATE synth viaface_test_common GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE VIAFACE_BINARY="$<TARGET_FILE:viaface>")
 add_dependencies(cli_test viaface)

@@ -1,2 +1,364 @@
-// End-to-end tests of viaface say (placeholder: filled in by issue 5).
+// End-to-end: viaface say, checked as a user would check what it makes: the movie's streams and
+// durations, the side files read back by the project's readers, the mouth against the phone
+// alignment (lip markers and pixels), and what bad input does.
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "run_viaface.h"
+#include "test_assets.h"
+#include "viaface/codex/codex_file.h"
+#include "viaface/codex/viapoint_stream.h"
+#include "viaface/corpus/audio.h"
+#include "viaface/corpus/corpus_manifest.h"
+#include "viaface/corpus/labels.h"
+#include "viaface/corpus/marker_file.h"
+#include "viaface/render/movie_writer.h"
+#include "viaface/render/renderer.h"
+#include "viaface/synth/builtin_head.h"
+#include "viaface/synth/codex_training.h"
+#include "viaface/synth/corpus_simulation.h"
+#include "viaface/synth/face_model.h"
+#include "viaface/synth/gestural_model.h"
+#include "viaface/synth/say.h"
+#include "viaface/synth/viapoint_coding.h"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+using viaface::testing::Quote;
+using viaface::testing::RunViaface;
+namespace synth = viaface::synth;
+namespace corpus = viaface::corpus;
+namespace render = viaface::render;
+
+const synth::FaceModel& Builtin() {
+  static const synth::FaceModel model = synth::FaceModel::Build(synth::MakeBuiltinHeadSource());
+  return model;
+}
+
+std::string Contents(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+int Lines(const std::string& text) { return static_cast<int>(std::count(text.begin(), text.end(), '\n')); }
+
+// A codex built with the library from a small simulated corpus (the `viaface codex build`
+// command is tested on its own), written where `say --codex` reads it.
+void BuildCodex(const synth::SimulationScript& script, const fs::path& dir, const fs::path& codex_file) {
+  synth::SimulationOptions options;
+  options.seed = 3;
+  options.write_csv = false;
+  synth::SimulateCorpus(Builtin(), script, dir, options);
+  synth::CodexTrainingOptions training = synth::DefaultCodexTrainingOptions(Builtin());
+  training.build.threads = 2;
+  viaface::codex::WriteCodexFile(codex_file, synth::BuildCodexFromCorpus(corpus::LoadCorpus(dir), training));
+}
+
+class SayCliTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(viaface::testing::ScratchDir("say-cli"));
+    // English: every viseme class of flite's inventory, bilabials and open vowels in plenty.
+    BuildCodex({{{"en_a", "en", "Bob bought a big bag of bagels."},
+                 {"en_b", "en", "Papa may buy a pair of purple boots."},
+                 {"en_c", "en", "The quick brown fox jumps over the lazy dog."},
+                 {"en_d", "en", "Thank you for the measure of joy and the usual vision."},
+                 {"en_e", "en", "Oil boils in the choice pot, and the cow ate hay."},
+                 {"en_f", "en", "Who would push the wool hook with a thin thumb?"},
+                 {"en_g", "en", "The birch canoe slid on the smooth planks."}}},
+               *dir_ / "corpus-en", EnglishCodex());
+    // Japanese: the opening of Momotaro (every viseme class of the mora front end's inventory).
+    BuildCodex({{{"ja_a", "ja", "mukashi mukashi, aru tokoro ni, ojiisan to obaasan ga sunde imashita."},
+                 {"ja_b", "ja", "ojiisan wa yama e shibakari ni, obaasan wa kawa e sentaku ni ikimashita."},
+                 {"ja_c", "ja", "futari wa sono ko ni momotarou to iu namae o tsukemashita."},
+                 {"ja_d", "ja", "michi de inu to saru to kiji ga nakama ni narimashita."},
+                 {"ja_e", "ja", "obaasan wa kibidango o tsukutte kuremashita."},
+                 {"ja_f", "ja", "kyou wa totemo ii tenki desu ne. shashin o totte mo ii desu ka."},
+                 {"ja_g", "ja", "chairo no neko ga mado no soto o mite imasu. ryokou ni ikimashou."}}},
+               *dir_ / "corpus-ja", JapaneseCodex());
+    // Far too small: one word, so most of the phone set is missing.
+    BuildCodex({{{"en_tiny", "en", "Bob."}}}, *dir_ / "corpus-tiny", TinyCodex());
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path Dir() { return *dir_; }
+  static fs::path EnglishCodex() { return *dir_ / "en.codex"; }
+  static fs::path JapaneseCodex() { return *dir_ / "ja.codex"; }
+  static fs::path TinyCodex() { return *dir_ / "tiny.codex"; }
+  static fs::path* dir_;
+};
+fs::path* SayCliTest::dir_ = nullptr;
+
+// Mean luminance and share of dark pixels inside a box of the image.
+struct RegionStats {
+  double mean = 0, dark_share = 0;
+};
+RegionStats Stats(const render::Image& image, const Eigen::AlignedBox2f& box) {
+  RegionStats s;
+  int n = 0;
+  for (int y = std::max(0, int(box.min().y())); y < std::min(image.height, int(box.max().y())); ++y)
+    for (int x = std::max(0, int(box.min().x())); x < std::min(image.width, int(box.max().x())); ++x) {
+      const auto* p = image.Pixel(x, y);
+      const double lum = (0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]) / 255.0;
+      s.mean += lum;
+      s.dark_share += lum < 0.2;
+      ++n;
+    }
+  if (n) s.mean /= n, s.dark_share /= n;
+  return s;
+}
+
+// The mouth region of the built-in face in a width × height frame with the head fixed: the
+// projected lip and mouth-corner markers of its wide-open posture, with a margin.
+Eigen::AlignedBox2f MouthBox(int width, int height) {
+  const synth::FaceModel& model = Builtin();
+  render::RenderOptions options;
+  options.width = width;
+  options.height = height;
+  render::Renderer renderer(model.topology(), options);
+  renderer.FrameCamera(model.RenderPositions(model.mean()));
+  const auto& names = model.posture_names();
+  const int open = static_cast<int>(std::find(names.begin(), names.end(), "open") - names.begin());
+  const Eigen::VectorXd markers = model.MarkersOfShape(model.ShapeFromCoefficients(model.posture_coefficients().col(open)));
+  Eigen::AlignedBox2f mouth;
+  for (std::size_t m = 0; m < model.markers().size(); ++m) {
+    const auto& name = model.markers()[m].name;
+    if (name.rfind("LIP_", 0) != 0 && name.rfind("MOUTH_CORNER", 0) != 0) continue;
+    mouth.extend(render::ProjectToPixel(renderer.camera(), markers.segment<3>(3 * m).cast<float>(), width, height).head<2>());
+  }
+  mouth.extend(mouth.min() - Eigen::Vector2f(3, 3));
+  mouth.extend(mouth.max() + Eigen::Vector2f(3, 3));
+  return mouth;
+}
+
+bool IsBilabial(const std::string& p) { return p == "p" || p == "b" || p == "m"; }
+bool IsOpenVowel(const std::string& p) { return p == "aa" || p == "ae" || p == "ah" || p == "ay" || p == "aw" || p == "a" || p == "a:"; }
+
+// What a user checks of `say ... -o OUT.mp4 --also wav,csv,textgrid,vpt --head fixed`: streams
+// and durations, the side files, and that the mouth closes at bilabials and opens at open
+// vowels, in the lip markers and in the pixels of the movie.
+//
+// "Closed" is the codex's closed aperture (synth::CodexClosedLipAperture, the speaker's firm
+// closures, about 0.5 mm), which say holds on the frames of every bilabial; the speaker's rest
+// (the codex's neutral face, the mean over the corpus's pauses) has the lips about 2–3 mm apart.
+void CheckSayOutputs(const fs::path& movie, int width, int height, const fs::path& codex_file) {
+  const fs::path stem = fs::path(movie).replace_extension();
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  ASSERT_TRUE(info.has_video);
+  ASSERT_TRUE(info.has_audio);
+  EXPECT_EQ(info.video_codec, "h264");
+  EXPECT_EQ(info.audio_codec, "aac");
+  EXPECT_EQ(info.width, width);
+  EXPECT_EQ(info.height, height);
+  EXPECT_NEAR(info.fps, 60.0, 1e-6);
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60.0) << "audio and video durations differ";
+
+  const corpus::Audio wav = corpus::ReadAudio(stem.string() + ".wav");
+  EXPECT_NEAR(wav.duration_s(), info.video_frames / 60.0, 1.0 / wav.rate_hz);
+  float peak = 0;
+  for (float s : wav.samples) peak = std::max(peak, std::abs(s));
+  EXPECT_GT(peak, 0.05f) << "the WAV is silent";
+
+  const corpus::Labels labels = corpus::ReadLabels(stem.string() + ".TextGrid");
+  const corpus::LabelTier* phones = labels.Find("phones");
+  ASSERT_NE(phones, nullptr);
+  ASSERT_NE(labels.Find("words"), nullptr);
+  EXPECT_NEAR(phones->labels.back().end_s, info.video_frames / 60.0, 1e-6);
+
+  const corpus::MarkerTrack csv = corpus::ReadMarkerFile(stem.string() + ".csv");
+  EXPECT_EQ(csv.frame_count(), info.video_frames);
+  EXPECT_EQ(csv.marker_count(), 18);
+  const Eigen::VectorXd aperture = synth::LipAperture(csv);
+
+  const auto stream = viaface::codex::ReadViaPointFile(stem.string() + ".vpt");
+  EXPECT_NEAR(stream.header.duration_s, info.video_frames / 60.0, 1e-6);
+  EXPECT_GT(stream.array_count(), 5);
+  const corpus::MarkerTrack decoded = synth::DecodeViaPointMarkers(stream, 60.0, &Builtin(), "say.vpt");
+  EXPECT_EQ(decoded.frame_count(), csv.frame_count());
+
+  // Per phone: the smallest aperture in a bilabial, the largest in an open vowel.
+  double worst_closure = 0, weakest_opening = 1e9;
+  int closed_frame = -1, open_frame = -1, bilabials = 0, vowels = 0;
+  double closed_min = 1e9, open_max = 0;
+  for (const auto& label : phones->labels) {
+    const int f0 = static_cast<int>(std::ceil(label.start_s * 60.0 - 1e-9));
+    const int f1 = std::min(static_cast<int>(std::ceil(label.end_s * 60.0 - 1e-9)), static_cast<int>(aperture.size()));
+    if (f1 <= f0) continue;
+    int lo = f0, hi = f0;
+    for (int f = f0; f < f1; ++f) {
+      if (aperture[f] < aperture[lo]) lo = f;
+      if (aperture[f] > aperture[hi]) hi = f;
+    }
+    if (IsBilabial(label.text)) {
+      ++bilabials;
+      worst_closure = std::max(worst_closure, aperture[lo]);
+      if (aperture[lo] < closed_min) closed_min = aperture[lo], closed_frame = lo;
+    }
+    if (IsOpenVowel(label.text)) {
+      ++vowels;
+      weakest_opening = std::min(weakest_opening, aperture[hi]);
+      if (aperture[hi] > open_max) open_max = aperture[hi], open_frame = hi;
+    }
+  }
+  ASSERT_GT(bilabials, 0);
+  ASSERT_GT(vowels, 0);
+  const auto codex = viaface::codex::ReadCodexFile(codex_file);
+  const auto& names = codex.channels().marker_names;
+  const auto upper = std::find(names.begin(), names.end(), "LIP_UPPER") - names.begin();
+  const auto lower = std::find(names.begin(), names.end(), "LIP_LOWER") - names.begin();
+  const Eigen::VectorXd& neutral = codex.channels().neutral_markers;
+  const double rest = (neutral.segment<3>(3 * upper) - neutral.segment<3>(3 * lower)).norm();
+  EXPECT_GT(rest, 0.5);
+  EXPECT_LT(rest, 5.0);
+  const double closed_aperture = synth::CodexClosedLipAperture(codex);
+  EXPECT_LT(closed_aperture, 1.5);
+  EXPECT_LT(worst_closure, closed_aperture + 0.1) << "a bilabial whose lips stay apart (mm)";
+  EXPECT_GT(weakest_opening, rest + 5.0) << "an open vowel whose lips barely part (mm; rest " << rest << " mm)";
+
+  // Pixels: the mouth region is darker (cavity, teeth in shadow) at the widest open vowel than
+  // at the firmest bilabial closure.
+  const Eigen::AlignedBox2f mouth = MouthBox(width, height);
+  const RegionStats open = Stats(render::DecodeMovieFrame(movie, open_frame), mouth);
+  const RegionStats closed = Stats(render::DecodeMovieFrame(movie, closed_frame), mouth);
+  EXPECT_GT(open.dark_share, closed.dark_share + 0.03)
+      << "open frame " << open_frame << ": " << open.dark_share << ", closed frame " << closed_frame << ": "
+      << closed.dark_share;
+  EXPECT_LT(open.mean, closed.mean - 0.02) << open.mean << " vs " << closed.mean;
+}
+
+TEST_F(SayCliTest, EnglishSentenceGivesASyncedMovieWhoseMouthFollowsThePhones) {
+  const fs::path movie = Dir() / "birch.mp4";
+  const auto run = RunViaface("say \"The birch canoe slid on the smooth planks.\" --codex " + Quote(EnglishCodex()) +
+                              " --head fixed --also wav,csv,textgrid,vpt --explain -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  CheckSayOutputs(movie, 640, 480, EnglishCodex());
+  // --explain: one line per phone of the TextGrid, naming the back-off level.
+  const auto labels = corpus::ReadLabels(Dir() / "birch.TextGrid");
+  EXPECT_EQ(Lines(run.output), static_cast<int>(labels.Find("phones")->labels.size())) << run.output;
+  EXPECT_NE(run.output.find("triphone"), std::string::npos);
+}
+
+TEST_F(SayCliTest, JapaneseRomajiGivesASyncedMovieWhoseMouthFollowsThePhones) {
+  const fs::path movie = Dir() / "mukashi.mp4";
+  const auto run = RunViaface("say --lang ja \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
+                              " --head fixed --size 320x240 --also wav,csv,textgrid,vpt -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  CheckSayOutputs(movie, 320, 240, JapaneseCodex());
+  // auto detects the romaji as Japanese.
+  const auto automatic = RunViaface("say \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
+                                    " --audio none --size 160x120 -o " + Quote(Dir() / "mukashi-auto.mp4"));
+  EXPECT_EQ(automatic.exit_code, 0) << automatic.output;
+}
+
+TEST_F(SayCliTest, TwoRunsGiveByteIdenticalFiles) {
+  for (const std::string name : {"one", "two"}) {
+    const auto run = RunViaface("say \"Bob bought a big bag.\" --codex " + Quote(EnglishCodex()) +
+                                " --size 160x120 --also wav,csv,textgrid,vpt -o " + Quote(Dir() / (name + ".mp4")));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  for (const std::string ext : {".mp4", ".wav", ".csv", ".TextGrid", ".vpt"})
+    EXPECT_TRUE(Contents(Dir() / ("one" + ext)) == Contents(Dir() / ("two" + ext))) << ext << " differs";
+}
+
+TEST_F(SayCliTest, ALongTextIsSpokenInChunksThatStayInSync) {
+  std::string text;
+  for (int i = 0; i < 6; ++i) text += "Bob bought a big bag of bagels, and papa may buy a map. ";
+  std::ofstream(Dir() / "long.txt") << text;
+  const fs::path movie = Dir() / "long.mkv";
+  const auto run = RunViaface("say --text-file " + Quote(Dir() / "long.txt") + " --codex " +
+                              Quote(EnglishCodex()) + " --chunk-words 8 --size 64x48 --preset ultrafast -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  EXPECT_GT(info.video_duration_s, 15.0);
+  EXPECT_EQ(info.audio_codec, "pcm_s16le");
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60.0);
+}
+
+TEST_F(SayCliTest, SilentMovieAndTheSummaryLine) {
+  const fs::path movie = Dir() / "silent.mp4";
+  const std::string command = std::string(VIAFACE_BINARY) + " say \"Papa may buy a map.\" --audio none --codex " +
+                              Quote(EnglishCodex()) + " --size 160x120 -o " + Quote(movie) + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");  // without --quiet: the summary line
+  std::string output;
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
+  ASSERT_EQ(::pclose(pipe), 0) << output;
+  EXPECT_NE(output.find("viaface: wrote"), std::string::npos) << output;
+  EXPECT_NE(output.find("back-off: triphone"), std::string::npos) << output;
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  EXPECT_TRUE(info.has_video);
+  EXPECT_FALSE(info.has_audio);
+}
+
+// One clear line, the exit code, and nothing left behind; an existing output survives.
+void ExpectRefused(const std::string& args, int exit_code, const std::string& expected, const fs::path& dir) {
+  const fs::path movie = dir / "refused.mp4";
+  std::ofstream(movie) << "precious";
+  const auto run = RunViaface("say " + args + " --size 160x120 --also wav,csv,textgrid,vpt -o " + Quote(movie));
+  EXPECT_EQ(run.exit_code, exit_code) << args << "\n" << run.output;
+  EXPECT_EQ(Lines(run.output), 1) << args << "\n" << run.output;
+  EXPECT_NE(run.output.find(expected), std::string::npos) << args << "\n" << run.output;
+  EXPECT_EQ(Contents(movie), "precious") << "the existing movie was clobbered";
+  for (const char* ext : {".wav", ".csv", ".TextGrid", ".vpt"})
+    EXPECT_FALSE(fs::exists(fs::path(movie).replace_extension(ext))) << ext << " left behind: " << args;
+  for (const auto& entry : fs::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".tmp"), std::string::npos) << "temporary left: " << entry.path();
+  fs::remove(movie);
+}
+
+TEST_F(SayCliTest, BadTextIsRefusedWithOneLine) {
+  const fs::path dir = Dir() / "bad-text";
+  fs::create_directories(dir);
+  const std::string codex = " --codex " + Quote(EnglishCodex());
+  ExpectRefused("\"\"" + codex, 1, "nothing to say", dir);
+  ExpectRefused("\" ?! ... ,\"" + codex, 1, "nothing to say", dir);
+  ExpectRefused("\"東京へ行きます\"" + codex, 1, "viaface: error: text", dir);
+  ExpectRefused("--lang ja \"東京へ\" --codex " + Quote(JapaneseCodex()), 1, "viaface: error:", dir);
+  ExpectRefused(codex, 2, "say needs the text", dir);
+}
+
+TEST_F(SayCliTest, BadCodexesAndOptionsAreRefusedWithOneLine) {
+  const fs::path dir = Dir() / "bad-codex";
+  fs::create_directories(dir);
+  // A codex lacking phones: named, with the phone it lacks.
+  ExpectRefused("\"The birch canoe slid on the smooth planks.\" --codex " + Quote(TinyCodex()), 1,
+                TinyCodex().string(), dir);
+  // A truncated codex file: named, with the byte.
+  const std::string bytes = Contents(EnglishCodex());
+  std::ofstream(dir / "cut.codex", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  ExpectRefused("\"Bob.\" --codex " + Quote(dir / "cut.codex"), 1, "cut.codex", dir);
+  ExpectRefused("\"Bob.\" --codex " + Quote(dir / "missing.codex"), 1, "missing.codex", dir);
+  // A Japanese codex for English text: phones it cannot express.
+  ExpectRefused("--lang en \"Bob thinks.\" --codex " + Quote(JapaneseCodex()), 1, "viaface: error:", dir);
+  ExpectRefused("\"Bob.\" --audio face --codex " + Quote(EnglishCodex()), 2, "issue 6", dir);
+  ExpectRefused("\"Bob.\" --audio none --codex " + Quote(EnglishCodex()), 2, "--also wav", dir);
+  ExpectRefused("\"Bob.\" --also mp3 --codex " + Quote(EnglishCodex()), 2, "--also 'mp3'", dir);
+  ExpectRefused("\"Bob.\" --head sideways --codex " + Quote(EnglishCodex()), 2, "--head", dir);
+}
+
+// The one test that uses the default codex: the first run builds the default English corpus and
+// codex into $VIAFACE_CACHE (about a minute on 2 cores), later runs find them cached.
+TEST(SayDefaultCodexCliTest, TheBirchCanoeSentenceOnAFreshMachine) {
+  const fs::path dir = viaface::testing::ScratchDir("say-default");
+  const fs::path movie = dir / "say.mp4";
+  const auto run = RunViaface("say \"The birch canoe slid on the smooth planks.\" --head fixed "
+                              "--also wav,csv,textgrid,vpt -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  // The codex say used (built by the run above, now found in the cache).
+  CheckSayOutputs(movie, 640, 480, synth::EnsureDefaultCodex(Builtin(), "en").path);
+  fs::remove_all(dir);
+}
+
+}  // namespace

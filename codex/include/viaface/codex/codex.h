@@ -24,9 +24,12 @@ struct CodexPhone {
   double start_s = 0, end_s = 0;
 };
 
-/// One source utterance: its phones (contiguous, increasing) and its via points (times in s
-/// from the start of the recording, strictly increasing, covering [phones.front().start_s,
-/// phones.back().end_s]; positions in channel units).
+/// One source utterance: its phones (contiguous, increasing, each of positive duration) and its
+/// via points (times in s from the start of the recording, strictly increasing; positions in
+/// channel units). The via points cover [phones.front().start_s, phones.back().end_s] to within
+/// one frame (1 / channels.rate_hz) at each end: outside its via points the spline holds still,
+/// so a shorter span would freeze the face at the ends; the slack allows for labels that fall
+/// between two samples.
 struct CodexUtterance {
   std::string id;
   std::string text;
@@ -98,12 +101,15 @@ struct TriphoneKey {
   auto operator<=>(const TriphoneKey&) const = default;
 };
 
-/// The codex. Invariant: every utterance's phones index the phone set, are contiguous and
-/// increasing, its via points cover them with increasing times and C channels; the indexes
-/// below agree with the utterances.
+/// The codex. Invariant: the phone names are unique and non-empty; every utterance has a unique
+/// id and at least one phone; its phones index the phone set, are contiguous (to 1e-9 s) and
+/// increasing; its via points have strictly increasing times, C channels, finite values, and
+/// cover the phones to within one frame (see CodexUtterance); the channel maps have the sizes
+/// CodexChannels documents; the indexes below agree with the utterances.
 class Codex {
  public:
-  /// Throws InputError(name, "utterance ID", cause) when the contents break the invariant.
+  /// Throws InputError(name, "utterance ID", cause) when an utterance breaks the invariant
+  /// (place "phones", "channels" or "head motion" for the rest of the contents).
   static Codex FromContents(CodexContents contents, const std::string& name = "codex");
 
   const CodexContents& contents() const { return contents_; }
@@ -112,7 +118,7 @@ class Codex {
   const std::vector<CodexUtterance>& utterances() const { return contents_.utterances; }
   int channel_count() const { return static_cast<int>(contents_.channels.channel_names.size()); }
 
-  /// Index of a phone name, or -1.
+  /// Index of a phone name (exact, as the codex keeps it), or -1.
   int PhoneIndex(std::string_view phone) const;
   /// Every token (one per phone of every utterance), utterance-major.
   const std::vector<CodexToken>& tokens() const { return tokens_; }
@@ -131,7 +137,10 @@ class Codex {
   /// [0, 1), the right [1, 2] (each phone's own boundaries map to integers), so a token can be
   /// warped onto any target durations. Holds the utterance's via points inside the span plus
   /// two edge points, the utterance spline's value at the span's two ends (u = -1 and 2, or 0 / 1
-  /// where there is no neighbour), so the token is a self-contained trajectory.
+  /// where there is no neighbour), so the token is a self-contained trajectory. A via point on a
+  /// phone boundary belongs to the later phone (one on the span's end is outside the span); an
+  /// interior point within 1e-6 (in u) of an edge point, or of the point kept before it, is
+  /// dropped, so u strictly increases.
   ViaPointArrays NormalisedTokenViaPoints(const CodexToken& token) const;
   /// Durations (s) of the token's left, centre and right phones (0 where there is none).
   Eigen::Vector3d TokenPhoneDurations(const CodexToken& token) const;
@@ -145,8 +154,10 @@ class Codex {
   std::vector<std::vector<Eigen::VectorXd>> boundary_values_;  // [utterance][phone boundary] spline values
 };
 
-/// Token coverage of a phone sequence: of its triphone tokens (each phone with neighbours,
-/// pauses as phones, edges as kEdgePhone), how many the codex has exactly.
+/// Token coverage of a phone sequence (codex phone names, looked up exactly): of its triphone
+/// tokens (each phone with neighbours, pauses as phones, edges as kEdgePhone), how many the
+/// codex has exactly; of its phones, how many the codex has tokens of. missing_phones in order
+/// of first appearance.
 struct CodexCoverage {
   int triphone_tokens = 0, covered_triphones = 0;
   int phone_tokens = 0, covered_phones = 0;

@@ -21,9 +21,13 @@ namespace viaface::codex {
 ///   "mid"          eh ey (ja e e:)
 ///   "close"        iy ih (ja i i:)
 ///   "round-vowel"  uw uh ow oy ao (ja o o: u u:)
-/// A phone not listed is its own class (the phone itself), so it only matches itself.
-/// Stress digits (ARPAbet "AA1") and case are ignored.
-std::string VisemeClass(std::string_view phone);
+/// A phone not listed is its own class (the phone itself, lower-cased), so it only matches itself.
+/// Stress digits (ARPAbet "AA1") and case are ignored, except that "N" and "Q" are looked up
+/// as written first: they are the Japanese moraic nasal and geminate (dorsal), not "n" / "q".
+/// Both front ends call their rhotic "r": English r is rounded, the Japanese flap is alveolar,
+/// so language "ja" (a codex's provenance.language) classes "r" as alveolar; any other language
+/// (or none) as rounded.
+std::string VisemeClass(std::string_view phone, std::string_view language = "");
 
 /// Whether the phone is a pause ("pau", "sil", "sp", "h#", or the edge "#").
 bool IsSilencePhone(std::string_view phone);

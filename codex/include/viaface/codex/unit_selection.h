@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "viaface/codex/codex.h"
+#include "viaface/codex/min_jerk_spline.h"
 #include "viaface/codex/via_points.h"
 
 namespace viaface::codex {
@@ -30,7 +31,7 @@ enum class BackoffLevel {
 std::string_view ToString(BackoffLevel level);  // "triphone" | "viseme" | "diphone" | "monophone"
 
 struct SelectionOptions {
-  int max_candidates = 24;        // tokens kept per target phone (closest durations first)
+  int max_candidates = 24;        // tokens kept per target phone (lowest target cost first, ties by token)
   double duration_weight = 1.0;   // target cost: weight × (log(token centre / target duration))²
   double context_weight = 1.0;    // target cost per mismatching context: 0 exact, 0.5 same viseme, 1 other
   double join_weight = 1.0;       // join cost: mean squared marker distance (mm²) at the cut …
@@ -49,19 +50,54 @@ struct SelectedUnit {
 struct Selection {
   std::vector<SelectedUnit> units;   // one per target phone
   /// The concatenated via points (times s, channel units, strictly increasing, first at the
-  /// first target phone's start, last at the last one's end). MinJerkSpline through them gives
-  /// the trajectory; a join point sits at every cut.
+  /// first target phone's start, last at the last one's end, at least 1 ms apart).
+  /// MinJerkSpline through them (zero end velocity and acceleration) gives the trajectory; a join
+  /// point sits at every cut.
   ViaPointArrays via;
   double total_cost = 0;
 };
 
-/// Throws InputError("unit selection", "phone N", cause) for a target phone the codex does not
-/// have, an empty target, or target times that are not increasing. Deterministic.
+/// The method (Hunt & Black 1996 unit selection over triphone-sized via-point arrays):
+///  - candidates of target phone i: the first back-off level (triphone, viseme, diphone,
+///    monophone) with any token; the utterance edge and pauses count as "silence" for viseme
+///    classes (VisemeClass with the codex's language); at most max_candidates, by target cost
+///    = duration_weight·log²(token centre duration / target duration) + context_weight·(mismatch
+///    left + right), mismatch 0 exact, 0.5 same viseme class, 1 other;
+///  - each candidate warped onto the target (WarpUnit);
+///  - join cost between units of phones i and i+1: the minimum over cut_candidates cut times
+///    mid(i) + (k+1)/(K+1)·(mid(i+1) − mid(i)) (mid = phone centre) of join_weight · mean over
+///    markers of ‖W Δposition‖² + join_velocity_weight · mean over markers of ‖W Δvelocity‖²
+///    (W = output_map, identity when empty; mean over markers = 3/rows × the sum);
+///  - Viterbi over target + join costs, ties to the lower-ranked candidate;
+///  - concatenation: the first unit's value at the start; each unit's own via points more than
+///    join_guard_s inside its stretch between cuts; at each cut the mean of the two units'
+///    values; the last unit's value at the end; points closer than 1 ms merged (never a join
+///    point). One spline through all of it is continuous in position, velocity and acceleration
+///    and passes through each unit's own extreme postures (lip closures).
+/// Throws InputError("unit selection", "phone N" (0-based), cause) for a target phone the codex
+/// does not have (naming it), target times that are not increasing (place "phone N"), or an empty
+/// target. Deterministic.
 Selection SelectUnits(const Codex& codex, const std::vector<TargetPhone>& targets,
                       const SelectionOptions& options = {});
 
+/// Token `token` as the unit of target phone `phone`: its normalised via points (see
+/// Codex::NormalisedTokenViaPoints) mapped piecewise linearly onto the target phones — u in
+/// [k, k+1) goes to start(phone+k) + (u − k)·duration(phone+k), k = −1, 0, 1. Where the target
+/// has no phone before (after) `phone`, the token's points beyond are dropped and the span ends
+/// at the target phone's start (end) with the source utterance's spline value there. Points
+/// closer than 1 ms are merged (the later dropped, except the last).
+/// The unit's trajectory in target time is MinJerkSpline(via, ends): the end velocities and
+/// accelerations are the source motion's at the span's ends, rescaled by the warp (a zero-end
+/// spline would flatten every unit near its ends, which lie inside the phones where units are cut).
+struct WarpedUnit {
+  ViaPointArrays via;         // times in s (target), channel units
+  SplineEndConditions ends;   // per channel, in target time
+};
+WarpedUnit WarpUnit(const Codex& codex, int token, const std::vector<TargetPhone>& targets, int phone);
+
 /// One line per phone for `say --explain`: time, phone in context, back-off level, source
-/// utterance id and time, target and join cost.
+/// utterance id and time (the start of the token's centre phone there), target and join cost:
+///   t=0.512–0.598  p  (ah-p+ao)  triphone  from en_0012 @1.234 s  target 0.03 join 0.41
 std::string ExplainSelection(const Codex& codex, const std::vector<TargetPhone>& targets, const Selection& selection);
 
 }  // namespace viaface::codex

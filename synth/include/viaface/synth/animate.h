@@ -7,6 +7,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "viaface/corpus/audio.h"
@@ -60,6 +61,32 @@ struct AnimateSummary {
   double audio_adjust_s = 0.0;   // > 0: audio padded by this much; < 0: trimmed
   int frames_without_markers = 0;
 };
+
+/// Face-marker frames → rendered images, one frame at a time: the gap-aware estimator
+/// (eqs. 11–15; a frame with no face marker at all holds the previous shape), the model's
+/// render positions, and an offscreen renderer whose camera is framed on the mean face.
+/// Shared by animate and say, so both draw the same face from the same markers. One thread.
+class FaceFrameRenderer {
+ public:
+  /// Throws RenderError when the OpenGL context cannot be made.
+  FaceFrameRenderer(const FaceModel& model, const render::RenderOptions& options);
+  /// Render positions (3 × (N + D)) of one frame of face markers (3Mf, the model's
+  /// FaceMarkerIndices() order, NaN gaps). Updates the held shape.
+  Eigen::Matrix3Xf Positions(const Eigen::VectorXd& face_markers);
+  /// The frame rendered with the rigid head pose (model frame); valid until the next call.
+  const render::Image& Render(const Eigen::VectorXd& face_markers,
+                              const Eigen::Matrix4f& head_pose = Eigen::Matrix4f::Identity());
+  render::Renderer& renderer() { return renderer_; }
+
+ private:
+  const FaceModel& model_;
+  render::Renderer renderer_;
+  Eigen::VectorXd coeffs_;  // C: the last estimated coefficients (held through empty frames)
+};
+
+/// A frame rate as the encoder's rational fps_num / fps_den: integers exactly, NTSC-style
+/// rates (29.97 …) as N/1001, anything else in thousandths.
+std::pair<int, int> FrameRateAsRational(double fps);
 
 /// Renders the whole movie (.mp4: H.264 + AAC; .mkv: H.264 + PCM) with the audio in the file
 /// at audio_path, or silent when it is empty. Rendering and encoding overlap (the writer

@@ -44,6 +44,10 @@ struct MoraTimingOptions {
   double consonant_share = 0.4;     // share of a CV mora taken by its consonant
 };
 
+/// Every phoneme MoraePhonemes and MoraTimedPhones can produce, "pau" included, sorted: the
+/// consonants and vowels of the mora table, each vowel long ("o:"), "N" and "Q".
+std::vector<std::string> JapanesePhonemeInventory();
+
 /// Mora-timed phones: every mora lasts 60 / morae_per_minute s (a long vowel two morae, N and
 /// Q one mora each), split between consonant and vowel; contiguous from 0, framed by "pau".
 std::vector<PhoneSegment> MoraTimedPhones(const std::vector<Mora>& morae, const MoraTimingOptions& options = {});

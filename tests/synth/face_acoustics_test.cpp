@@ -1,0 +1,356 @@
+#include "viaface/synth/face_acoustics.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "test_assets.h"
+#include "viaface/corpus/corpus_import.h"
+#include "viaface/corpus/corpus_manifest.h"
+#include "viaface/corpus/error.h"
+#include "viaface/synth/builtin_head.h"
+#include "viaface/synth/corpus_simulation.h"
+#include "viaface/synth/viapoint_coding.h"
+
+namespace viaface::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+const FaceModel& Model() {
+  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
+  return model;
+}
+
+SimulationScript Script() {
+  return {{{"en_a", "en", "Bob bought a big bag of bagels."},
+           {"en_b", "en", "The sea breeze feels cool."},
+           {"en_c", "en", "Please bring me my blue umbrella."},
+           {"en_d", "en", "A big map of the world hung by the window."},
+           {"en_e", "en", "She sells fresh fish on Sunday mornings."},
+           {"en_f", "en", "Open the window and let the warm air in."},
+           {"en_g", "en", "My mother made a lemon pie for the party."},
+           {"en_h", "en", "We watched the boats move slowly down the river."}}};
+}
+
+// One small simulated corpus for the suite (eight sentences, about 20 s), with frequent marker
+// dropouts so that gaps are certain.
+class FaceAcousticsTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::ScratchDir("face-acoustics"));
+    SimulationOptions options;
+    options.seed = 5;
+    options.write_csv = false;
+    options.dropouts_per_minute = 30;
+    SimulateCorpus(Model(), Script(), Dir() / "corpus", options);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path Dir() { return *dir_; }
+  static corpus::Corpus Corpus() { return corpus::LoadCorpus(Dir() / "corpus"); }
+  static FaceAcousticCorpusOptions Options() {
+    FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
+    options.max_utterances = 0;
+    options.holdout_fraction = 0.25;
+    options.model.folds = 3;
+    return options;
+  }
+  // A copy of the corpus whose utterance 0 has the given audio.
+  static corpus::Corpus CorpusWithAudio(const std::string& name, const corpus::Audio& audio) {
+    const fs::path copy = Dir() / name;
+    fs::remove_all(copy);
+    fs::copy(Dir() / "corpus", copy, fs::copy_options::recursive);
+    const corpus::Corpus c = corpus::LoadCorpus(copy);
+    corpus::WriteWav(*c.AudioPath(0), audio);
+    return c;
+  }
+  static fs::path* dir_;
+};
+fs::path* FaceAcousticsTest::dir_ = nullptr;
+
+TEST_F(FaceAcousticsTest, UtteranceInputsAndOutputsAreFrameAligned) {
+  const auto corpus = Corpus();
+  const auto u = LoadFaceAcousticUtterance(corpus, 1, Options());
+  const corpus::Utterance raw = corpus.LoadUtterance(1);
+  EXPECT_EQ(u.data.id, "en_b");
+  EXPECT_EQ(u.data.inputs.rows(), raw.markers->frame_count());
+  EXPECT_EQ(u.data.outputs.rows(), u.data.inputs.rows());
+  EXPECT_EQ(u.data.inputs.cols(), 3 * 18);
+  EXPECT_EQ(u.data.outputs.cols(), 13);
+  EXPECT_EQ(u.input_names, FaceMarkerInputNames(Model()));
+  EXPECT_EQ(u.output_names.back(), "log_rms");
+  EXPECT_EQ(static_cast<int>(u.pitch.f0_hz.size()), u.data.inputs.rows());
+  EXPECT_DOUBLE_EQ(u.frame_rate_hz, 60.0);
+  // The speech is there: some frames voiced, log RMS well above the silence floor somewhere.
+  EXPECT_GT(std::count(u.pitch.voiced.begin(), u.pitch.voiced.end(), true), 10);
+  EXPECT_GT(u.data.outputs.col(12).maxCoeff(), -6.0);
+
+  // The coefficient basis: one input per component of the face model.
+  FaceAcousticCorpusOptions c = Options();
+  c.inputs.basis = FaceAcousticBasis::kCoefficients;
+  c.inputs.markers.clear();
+  const auto k = LoadFaceAcousticUtterance(corpus, 1, c);
+  EXPECT_EQ(k.data.inputs.cols(), Model().component_count());
+  EXPECT_EQ(k.face_fingerprint, FaceModelFingerprint(Model()));
+  EXPECT_EQ(k.data.outputs.rows(), u.data.outputs.rows());
+}
+
+TEST_F(FaceAcousticsTest, TrainEvalRoundTripExplainsLogRms) {
+  const auto corpus = Corpus();
+  const FaceAcousticTrainingResult result = TrainFaceAcoustics(corpus, Options());
+  ASSERT_EQ(result.heldout_ids.size(), 2u);
+  EXPECT_EQ(result.train_ids.size(), 6u);
+  ASSERT_GT(result.heldout.frames, 100);
+  // Log RMS follows the mouth opening in the simulated corpus (flite's speech and the
+  // gestural model driven by the same phones): a real but partial linear relationship. Measured
+  // 24.6 % here (6 training utterances, 8 components); 37–45 % with 120 utterances of the
+  // default corpus. The bound is well above what an unrelated input gives (≤ 0).
+  const auto& names = result.heldout.names;
+  const auto log_rms = std::find(names.begin(), names.end(), "log_rms") - names.begin();
+  EXPECT_GT(result.heldout.percent(log_rms), 15.0) << result.heldout.percent.transpose();
+
+  // The split is recorded and the saved model evaluates to the same figures.
+  const nlohmann::json meta = nlohmann::json::parse(result.model.metadata_json);
+  EXPECT_EQ(meta["heldout_ids"].get<std::vector<std::string>>(), result.heldout_ids);
+  EXPECT_EQ(meta["seed"].get<int>(), 1);
+  EXPECT_EQ(meta["basis"], "markers");
+  EXPECT_EQ(meta["corpus"]["kind"], "simulated");
+  const fs::path path = Dir() / "round.acm";
+  result.model.Save(path);
+  const auto loaded = acoustics::FaceAcousticModel::Load(path);
+  int utterances = 0;
+  const auto v = EvaluateFaceAcoustics(loaded, corpus, {}, false, &Model(), &utterances);
+  EXPECT_EQ(utterances, 2);
+  EXPECT_EQ(v.frames, result.heldout.frames);
+  EXPECT_NEAR(v.percent(log_rms), result.heldout.percent(log_rms), 1e-6);
+
+  // The same seed gives the same split; another seed another one.
+  FaceAcousticCorpusOptions again = Options();
+  again.max_utterances = 0;
+  EXPECT_EQ(TrainFaceAcoustics(corpus, again).heldout_ids, result.heldout_ids);
+  again.seed = 2;
+  EXPECT_NE(TrainFaceAcoustics(corpus, again).heldout_ids, result.heldout_ids);
+}
+
+TEST_F(FaceAcousticsTest, GapsAreDroppedWithACount) {
+  const auto corpus = Corpus();
+  FaceAcousticCorpusOptions options = Options();
+  options.holdout_fraction = 0;
+  int gaps = 0;
+  for (int i = 0; i < corpus.utterance_count(); ++i) gaps += LoadFaceAcousticUtterance(corpus, i, options).gap_frames;
+  ASSERT_GT(gaps, 0) << "the simulated corpus should have dropouts";
+  const auto result = TrainFaceAcoustics(corpus, options);
+  // Every gap frame is dropped, and with it the frames whose context window reaches it.
+  EXPECT_GE(result.dropped_frames, gaps);
+  EXPECT_EQ(result.model.training_summary().frames_dropped, result.dropped_frames);
+  EXPECT_TRUE(result.heldout_ids.empty());
+}
+
+TEST_F(FaceAcousticsTest, ModelOfAnotherMarkerSetIsRefused) {
+  const auto corpus = Corpus();
+  FaceAcousticCorpusOptions options = Options();
+  options.inputs.markers = {"LIP_UPPER", "LIP_LOWER", "CHIN"};
+  options.model.input_components = 0;
+  const auto result = TrainFaceAcoustics(corpus, options);
+  EXPECT_EQ(result.model.input_names().size(), 9u);
+  EXPECT_NO_THROW(CheckModelInputs(result.model, result.model.input_names(), "lips.acm"));
+  try {
+    CheckModelInputs(result.model, FaceMarkerInputNames(Model()), "lips.acm");
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("lips.acm"), std::string::npos) << what;
+    EXPECT_NE(what.find("another marker set"), std::string::npos) << what;
+    EXPECT_NE(what.find("LIP_UPPER,LIP_LOWER,CHIN"), std::string::npos) << what;
+  }
+  // A coefficient model of another face: refused by fingerprint.
+  FaceAcousticCorpusOptions c = Options();
+  c.inputs.basis = FaceAcousticBasis::kCoefficients;
+  c.inputs.markers.clear();
+  c.model.input_components = 0;
+  const auto coefficients = TrainFaceAcoustics(corpus, c);
+  EXPECT_THROW(CheckModelInputs(coefficients.model, coefficients.model.input_names(), "c.acm", "0123abcd"), InputError);
+}
+
+TEST_F(FaceAcousticsTest, BadAudioSurfacesWithTheFileName) {
+  const corpus::Audio original = corpus::ReadAudio(*Corpus().AudioPath(0));
+  auto expect_error = [&](const std::string& name, const corpus::Audio& audio, const std::string& words) {
+    const corpus::Corpus c = CorpusWithAudio(name, audio);
+    try {
+      LoadFaceAcousticUtterance(c, 0, Options());
+      FAIL() << name << ": expected an InputError";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.AudioPath(0)->filename().string()), std::string::npos) << what;
+      EXPECT_NE(what.find(words), std::string::npos) << what;
+    }
+  };
+  corpus::Audio short_audio = original;
+  short_audio.samples.resize(short_audio.samples.size() / 3);
+  expect_error("short", short_audio, "short");
+  corpus::Audio silent = original;
+  std::fill(silent.samples.begin(), silent.samples.end(), 0.0f);
+  expect_error("silent", silent, "silent");
+  corpus::Audio clipped = original;
+  for (float& s : clipped.samples) s = std::clamp(s * 50.0f, -1.0f, 1.0f);
+  expect_error("clipped", clipped, "clipped");
+  // Training skips the bad utterance with a note instead of failing.
+  const corpus::Corpus c = CorpusWithAudio("short-train", short_audio);
+  FaceAcousticCorpusOptions options = Options();
+  options.holdout_fraction = 0;
+  const auto result = TrainFaceAcoustics(c, options);
+  EXPECT_EQ(result.skipped_utterances, 1);
+  EXPECT_EQ(result.train_ids.size(), 7u);
+}
+
+TEST_F(FaceAcousticsTest, SpeechFromFaceMarkersLastsAsLongAsTheMarkers) {
+  const auto corpus = Corpus();
+  FaceAcousticCorpusOptions options = Options();
+  options.holdout_fraction = 0;
+  const auto result = TrainFaceAcoustics(corpus, options);
+  const auto u = LoadFaceAcousticUtterance(corpus, 2, options);
+  const Eigen::MatrixXd markers = u.data.inputs;
+  const int frames = static_cast<int>(markers.rows());
+  const corpus::Audio audio = SpeechFromFaceMarkers(result.model, markers, 60.0, ExcitationFromPitch(u.pitch), 16000);
+  EXPECT_EQ(audio.rate_hz, 16000);
+  EXPECT_NEAR(audio.duration_s(), frames / 60.0, 1.0 / 60);
+  double energy = 0;
+  for (float s : audio.samples) {
+    ASSERT_TRUE(std::isfinite(s));
+    energy += s * s;
+  }
+  EXPECT_GT(energy / audio.samples.size(), 1e-6);
+  // At another frame rate (30 fps markers): resampled, same duration.
+  Eigen::MatrixXd half(frames / 2, markers.cols());
+  for (int f = 0; f < half.rows(); ++f) half.row(f) = markers.row(2 * f);
+  acoustics::ExcitationTrack e = ExcitationFromLogRms(Eigen::VectorXd::Constant(half.rows(), -3.0), 30.0);
+  const corpus::Audio slow = SpeechFromFaceMarkers(result.model, half, 30.0, e, 16000);
+  EXPECT_NEAR(slow.duration_s(), half.rows() / 30.0, 1.0 / 30);
+  // Wrong sizes are refused.
+  EXPECT_THROW(SpeechFromFaceMarkers(result.model, markers.leftCols(9), 60.0, ExcitationFromPitch(u.pitch), 16000),
+               InputError);
+  EXPECT_THROW(SpeechFromFaceMarkers(result.model, half, 60.0, ExcitationFromPitch(u.pitch), 16000), InputError);
+}
+
+TEST(FaceAcousticsExcitation, PhoneVoicingTable) {
+  EXPECT_EQ(PhoneVoicing("aa", "en"), 1.0);
+  EXPECT_EQ(PhoneVoicing("iy1", "en"), 1.0);  // stress digits ignored
+  EXPECT_EQ(PhoneVoicing("m", "en"), 1.0);
+  EXPECT_EQ(PhoneVoicing("b", "en"), 1.0);
+  EXPECT_EQ(PhoneVoicing("z", "en"), 0.5);
+  EXPECT_EQ(PhoneVoicing("dh", "en"), 0.5);
+  EXPECT_EQ(PhoneVoicing("jh", "en"), 0.5);
+  EXPECT_EQ(PhoneVoicing("s", "en"), 0.0);
+  EXPECT_EQ(PhoneVoicing("p", "en"), 0.0);
+  EXPECT_EQ(PhoneVoicing("hh", "en"), 0.0);
+  EXPECT_EQ(PhoneVoicing("pau", "en"), 0.0);
+  EXPECT_EQ(PhoneVoicing("a:", "ja"), 1.0);
+  EXPECT_EQ(PhoneVoicing("N", "ja"), 1.0);
+  EXPECT_EQ(PhoneVoicing("j", "ja"), 0.5);
+  EXPECT_EQ(PhoneVoicing("ky", "ja"), 0.0);
+  EXPECT_EQ(PhoneVoicing("Q", "ja"), 0.0);
+  EXPECT_EQ(PhoneVoicing("r", "ja"), 1.0);
+  EXPECT_EQ(PhoneVoicing("z", "en", 0.3), 0.3);
+}
+
+TEST(FaceAcousticsExcitation, VoicingFromPhonesAndAFujisakiContour) {
+  // pau | s aa t (content word "sat") | long pause | dh ax (function word) | m ae t ("mat") | pau
+  const std::vector<PhoneSegment> phones = {{"pau", 0.0, 0.2}, {"s", 0.2, 0.3},  {"aa", 0.3, 0.5}, {"t", 0.5, 0.6},
+                                            {"pau", 0.6, 1.0}, {"dh", 1.0, 1.1}, {"ax", 1.1, 1.2}, {"m", 1.2, 1.3},
+                                            {"ae", 1.3, 1.5},  {"t", 1.5, 1.6},  {"pau", 1.6, 2.0}};
+  const std::vector<PhoneSegment> words = {{"sat", 0.2, 0.6}, {"the", 1.0, 1.2}, {"mat", 1.2, 1.6}};
+  ExcitationOptions options;
+  options.contour.base_f0_hz = 120;
+  const auto e = ExcitationFromPhones(phones, "en", words, 200, 100.0, options);
+  ASSERT_EQ(e.voicing.size(), 200u);
+  ASSERT_EQ(e.f0_hz.size(), 200u);
+  EXPECT_EQ(e.voicing[10], 0.0);   // pau
+  EXPECT_EQ(e.voicing[25], 0.0);   // s
+  EXPECT_EQ(e.voicing[40], 1.0);   // aa
+  EXPECT_EQ(e.voicing[105], 0.5);  // dh
+  EXPECT_EQ(e.voicing[125], 1.0);  // m
+  EXPECT_EQ(e.voicing[199], 0.0);
+  for (double f : e.f0_hz) ASSERT_GT(f, 0);
+  // Base F0 before the first phrase command; the accents raise F0 on "sat" and "mat" above the
+  // function word "the" between them (its accent command is not there).
+  EXPECT_NEAR(e.f0_hz[0], 120.0, 1e-9);
+  EXPECT_GT(e.f0_hz[45], e.f0_hz[115]);
+  EXPECT_GT(e.f0_hz[145], e.f0_hz[115]);
+  // The long pause starts a new phrase: F0 at 1.3 s is above what one declining phrase gives.
+  std::vector<PhoneSegment> one_phrase = phones;
+  one_phrase[4].end_s = 0.7;  // a 0.1 s pause: no new phrase
+  one_phrase[5].start_s = 0.7;
+  const auto f = ExcitationFromPhones(one_phrase, "en", words, 200, 100.0, options);
+  EXPECT_GT(e.f0_hz[125], f.f0_hz[125]);
+  // Lacking words, every 3rd vowel is accented: aa (the 1st) is.
+  const auto g = ExcitationFromPhones(phones, "en", {}, 200, 100.0, options);
+  EXPECT_GT(g.f0_hz[45], ExcitationFromPhones(phones, "en", {{"the", 0.2, 0.6}}, 200, 100.0, options).f0_hz[45]);
+}
+
+TEST(FaceAcousticsExcitation, FromPitchAndFromLogRms) {
+  acoustics::PitchTrack pitch;
+  pitch.frame_rate_hz = 100;
+  pitch.f0_hz = {0, 110, 120, 0};
+  pitch.voiced = {false, true, true, false};
+  const auto e = ExcitationFromPitch(pitch);
+  EXPECT_EQ(e.voicing, (std::vector<double>{0, 1, 1, 0}));
+  EXPECT_EQ(e.f0_hz, (std::vector<double>{0, 110, 120, 0}));
+  EXPECT_EQ(e.frame_rate_hz, 100);
+
+  Eigen::VectorXd log_rms(6);
+  log_rms << -12, -3, -2, -4.5, -8, std::nan("");
+  const auto r = ExcitationFromLogRms(log_rms, 60.0);
+  // 95th percentile of the five finite values (index ⌊0.95 · 4⌋ = 3 of the sorted ones): −3;
+  // voiced down to −5.3; NaN unvoiced.
+  EXPECT_EQ(r.voicing, (std::vector<double>{0, 1, 1, 1, 0, 0}));
+  for (double f : r.f0_hz) EXPECT_GT(f, 0);
+}
+
+// The one real recording: MOCHA-TIMIT fsew0_001 (EMA at 500 Hz and speech), lip and jaw coils
+// (UL, LL, LI) as the face, markers resampled to 60 Hz, trained on the first half of the frames
+// and tested on the second: about 57 frames (under a second) each way.
+TEST(FaceAcousticsDataTest, MochaLipAndJawCoilsTimeSplit) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  const fs::path dir = testing::ScratchDir("face-acoustics-mocha");
+  const fs::path source = dir / "source";
+  fs::create_directories(source);
+  for (const char* ext : {".ema", ".wav", ".lab"})
+    fs::create_symlink(assets / "mocha-timit-sample" / (std::string("fsew0_001") + ext), source / (std::string("fsew0_001") + ext));
+  corpus::CorpusImportOptions import;
+  import.source_dir = source;
+  import.out_dir = dir / "corpus";
+  import.speaker = "fsew0";
+  corpus::ImportCorpus(import);
+  const corpus::Corpus mocha = corpus::LoadCorpus(import.out_dir);
+
+  FaceAcousticCorpusOptions options;
+  options.inputs.markers = {"UL", "LL", "LI"};
+  options.frame_rate_hz = 60;
+  options.split = FaceAcousticSplit::kTime;
+  options.holdout_fraction = 0.5;
+  options.model.context_frames = 0;
+  const auto result = TrainFaceAcoustics(mocha, options);
+  ASSERT_EQ(result.train_ids.size(), 1u);
+  ASSERT_EQ(result.heldout_ids.size(), 1u);
+  EXPECT_EQ(result.model.input_names().size(), 9u);
+  EXPECT_EQ(result.model.input_names().front(), "UL.x");
+  EXPECT_GT(result.heldout.frames, 40);
+  EXPECT_LT(result.heldout.frames, 70);
+  for (Eigen::Index i = 0; i < result.heldout.percent.size(); ++i)
+    if (std::isfinite(result.heldout.percent(i))) {
+      EXPECT_LE(result.heldout.percent(i), 100.0);
+    }
+  // The recorded split evaluates to the same figures.
+  const auto v = EvaluateFaceAcoustics(result.model, mocha, {}, false, nullptr);
+  EXPECT_EQ(v.frames, result.heldout.frames);
+  EXPECT_NEAR(v.overall_percent, result.heldout.overall_percent, 1e-9);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace viaface::synth

@@ -1,0 +1,486 @@
+// viaface acoustics train | eval | resynth | speak | bench | intelligibility: the linear
+// face-to-acoustics model (Yehia, Rubin & Vatikiotis-Bateson 1998) from corpora, and speech from it.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <sstream>
+
+#include "commands.h"
+#include "progress.h"
+#include "viaface/acoustics/face_acoustic_model.h"
+#include "viaface/acoustics/speech_analysis.h"
+#include "viaface/acoustics/speech_recogniser.h"
+#include "viaface/acoustics/speech_synthesis.h"
+#include "viaface/corpus/atomic_output_file.h"
+#include "viaface/corpus/corpus_manifest.h"
+#include "viaface/corpus/corpus_stats.h"
+#include "viaface/corpus/error.h"
+#include "viaface/corpus/labels.h"
+#include "viaface/corpus/marker_file.h"
+#include "viaface/synth/face_acoustics.h"
+#include "viaface/synth/face_catalog.h"
+#include "viaface/synth/flite_speech.h"
+#include "viaface/synth/gestural_model.h"
+#include "viaface/synth/viapoint_coding.h"
+
+namespace viaface::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
+
+std::optional<synth::FaceModel> LoadFace(const std::string& face) {
+  if (face.empty() || face == "none") return std::nullopt;
+  return synth::FaceModel::Load(synth::ResolveFaceModel(face, {}));
+}
+
+void CheckOutputFolder(const std::filesystem::path& output) {
+  const std::filesystem::path folder = output.parent_path().empty() ? "." : output.parent_path();
+  if (!std::filesystem::is_directory(folder))
+    throw InputError(output.string(), "", "the folder " + folder.string() + " does not exist");
+}
+
+// Stage progress of TrainFaceAcoustics / EnsureDefaultAcousticModel, one bar per stage.
+struct StageProgress {
+  bool quiet;
+  std::map<std::string, std::unique_ptr<Progress>> bars;
+  void operator()(const std::string& stage, int done, int total) {
+    auto& bar = bars[stage];
+    if (!bar) bar = std::make_unique<Progress>(stage, quiet);
+    bar->Update(done, total);
+    if (done >= total) bar->Done();
+  }
+};
+
+void PrintVariance(const acoustics::VarianceExplained& v, const std::string& title, FILE* out) {
+  std::fprintf(out, "%s (%d frames)\n", title.c_str(), v.frames);
+  std::fprintf(out, "  %-10s %10s %8s\n", "parameter", "% var exp", "r");
+  for (std::size_t i = 0; i < v.names.size(); ++i)
+    std::fprintf(out, "  %-10s %10.1f %8.3f\n", v.names[i].c_str(), v.percent(static_cast<Eigen::Index>(i)),
+                 v.correlation(static_cast<Eigen::Index>(i)));
+  std::fprintf(out, "  %-10s %10.1f %8.3f\n", "overall", v.overall_percent, v.mean_correlation);
+  std::fprintf(out, "  (pooled in raw units: %.1f %%)\n", v.pooled_raw_percent);
+}
+
+void WriteVarianceCsv(const acoustics::VarianceExplained& v, const std::filesystem::path& path) {
+  CheckOutputFolder(path);
+  corpus::AtomicOutputFile out(path);
+  {
+    std::ofstream stream(out.temp_path());
+    stream << "parameter,percent_variance_explained,correlation\n";
+    stream.precision(6);
+    for (std::size_t i = 0; i < v.names.size(); ++i)
+      stream << v.names[i] << ',' << v.percent(static_cast<Eigen::Index>(i)) << ','
+             << v.correlation(static_cast<Eigen::Index>(i)) << '\n';
+    stream << "overall," << v.overall_percent << ',' << v.mean_correlation << '\n';
+    if (!stream) throw InputError(path.string(), "", "cannot write the file");
+  }
+  out.Commit();
+}
+
+std::vector<std::string> SplitCommas(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');)
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+struct TrainArgs {
+  std::string corpus, output, face = "builtin", basis = "markers", markers, split = "utterances";
+  int context = 2, components = 0, order = 12, rate = 10000, max_utterances = 0;
+  double holdout = 0.2, fps = 0;
+  std::uint64_t seed = 1;
+};
+
+void RunTrain(const TrainArgs& args, const GlobalOptions& global) {
+  const auto start = Clock::now();
+  CheckOutputFolder(args.output);
+  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  synth::FaceAcousticCorpusOptions options;
+  options.inputs.basis = synth::FaceAcousticBasisFromString(args.basis);
+  if (options.inputs.basis == synth::FaceAcousticBasis::kCoefficients && !face)
+    throw UsageError("the coefficient basis needs a face model: --face builtin|ict|makehuman|auto|M.vfm");
+  options.inputs.model = face ? &*face : nullptr;
+  options.inputs.markers = SplitCommas(args.markers);
+  options.model.context_frames = args.context;
+  options.model.input_components = args.components;
+  options.analysis.lpc_order = args.order;
+  options.analysis.analysis_rate_hz = args.rate;
+  options.holdout_fraction = args.holdout;
+  options.seed = args.seed;
+  options.frame_rate_hz = args.fps;
+  options.max_utterances = args.max_utterances;
+  if (args.split == "time") options.split = synth::FaceAcousticSplit::kTime;
+  else if (args.split != "utterances") throw UsageError("--split '" + args.split + "': expected utterances or time");
+  StageProgress progress{global.quiet, {}};
+  options.progress = [&progress](const std::string& s, int d, int t) { progress(s, d, t); };
+
+  const corpus::Corpus corpus = corpus::LoadCorpus(args.corpus);
+  const synth::FaceAcousticTrainingResult result = synth::TrainFaceAcoustics(corpus, options);
+  result.model.Save(args.output);
+  const auto& summary = result.model.training_summary();
+  if (!global.quiet)
+    for (const auto& note : result.notes) std::fprintf(stderr, "viaface: note: %s\n", note.c_str());
+  std::printf("wrote %s: %zu training and %zu held-out utterances (seed %llu), %d frames used, %d dropped "
+              "(gaps in the context window), %d inputs × %d frames → %d features (%.1f %% of input variance), "
+              "λ = %g, %.1f s\n",
+              args.output.c_str(), result.train_ids.size(), result.heldout_ids.size(),
+              static_cast<unsigned long long>(args.seed), summary.frames_used, summary.frames_dropped,
+              static_cast<int>(result.model.input_names().size()), 2 * args.context + 1, summary.components,
+              100 * summary.input_variance_kept, result.model.ridge_lambda(), SecondsSince(start));
+  if (result.skipped_utterances > 0) std::printf("skipped %d utterances (see the notes)\n", result.skipped_utterances);
+  if (result.heldout.frames > 0) PrintVariance(result.heldout, "held-out evaluation", stdout);
+}
+
+// ---------------------------------------------------------------------------------------------
+struct EvalArgs {
+  std::string model, corpus, face = "builtin", csv;
+  std::vector<std::string> ids;
+  bool all = false;
+};
+
+void RunEval(const EvalArgs& args, const GlobalOptions&) {
+  const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(args.model);
+  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const corpus::Corpus corpus = corpus::LoadCorpus(args.corpus);
+  int utterances = 0;
+  const acoustics::VarianceExplained v =
+      synth::EvaluateFaceAcoustics(model, corpus, args.ids, args.all, face ? &*face : nullptr, &utterances);
+  const std::string which = args.all            ? "utterances (all)"
+                            : args.ids.empty() ? "held-out utterances (recorded in the model)"
+                                               : "utterances (given)";
+  PrintVariance(v, args.model + " on " + std::to_string(utterances) + " " + which, stdout);
+  if (!args.csv.empty()) WriteVarianceCsv(v, args.csv);
+}
+
+// ---------------------------------------------------------------------------------------------
+struct ResynthArgs {
+  std::string audio, output;
+  int order = 12, rate = 10000;
+  double fps = 60;
+};
+
+corpus::Audio Resynthesise(const corpus::Audio& audio, const std::string& name, const acoustics::AnalysisOptions& analysis) {
+  const int frames = std::max(1, static_cast<int>(std::ceil(audio.duration_s() * analysis.frame_rate_hz)));
+  const acoustics::SpeechParameters p = acoustics::AnalyseSpeech(audio, frames, name, analysis);
+  acoustics::SynthesisOptions synthesis;
+  synthesis.output_rate_hz = audio.rate_hz;
+  synthesis.synthesis_rate_hz = analysis.analysis_rate_hz;
+  synthesis.pre_emphasis = analysis.pre_emphasis;
+  synthesis.min_lsp_gap = analysis.min_lsp_gap;
+  return acoustics::SynthesiseSpeech(p.frames, synth::ExcitationFromPitch(p.pitch), synthesis);
+}
+
+void RunResynth(const ResynthArgs& args, const GlobalOptions&) {
+  CheckOutputFolder(args.output);
+  const corpus::Audio audio = corpus::ReadAudio(args.audio);
+  acoustics::AnalysisOptions analysis;
+  analysis.lpc_order = args.order;
+  analysis.analysis_rate_hz = args.rate;
+  analysis.frame_rate_hz = args.fps;
+  const auto start = Clock::now();
+  const corpus::Audio out = Resynthesise(audio, args.audio, analysis);
+  corpus::WriteWav(args.output, out);
+  std::printf("wrote %s: %.2f s at %d Hz (LPC order %d at %d Hz, %g frames/s; %.2f s)\n", args.output.c_str(),
+              out.duration_s(), out.rate_hz, args.order, args.rate, args.fps, SecondsSince(start));
+}
+
+// ---------------------------------------------------------------------------------------------
+struct SpeakArgs {
+  std::string markers, output, model, labels, face = "builtin";
+  int rate = 16000;
+};
+
+void RunSpeak(const SpeakArgs& args, const GlobalOptions&) {
+  CheckOutputFolder(args.output);
+  const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(args.model);
+  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, face ? &*face : nullptr);
+  if (options.inputs.basis == synth::FaceAcousticBasis::kCoefficients && !face)
+    throw UsageError("the model reads face coefficients: give its face model (--face)");
+  const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers);
+  const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, args.markers, options.inputs, options.frame_rate_hz);
+  synth::CheckModelInputs(model, inputs.names, args.model, inputs.face_fingerprint);
+  const int frames = static_cast<int>(inputs.inputs.rows());
+  const std::string model_language = synth::LanguageOfModel(model);
+  acoustics::ExcitationTrack excitation;
+  std::string voicing;
+  if (!args.labels.empty()) {
+    const corpus::Labels labels = corpus::ReadLabels(args.labels);
+    const corpus::LabelTier* phones = corpus::FindPhoneTier(labels);
+    if (phones == nullptr) throw InputError(args.labels, "", "no phone tier");
+    std::vector<synth::PhoneSegment> p, w;
+    for (const auto& l : phones->labels) p.push_back({l.text, l.start_s - inputs.start_time_s, l.end_s - inputs.start_time_s});
+    if (const corpus::LabelTier* words = corpus::FindWordTier(labels))
+      for (const auto& l : words->labels) w.push_back({l.text, l.start_s - inputs.start_time_s, l.end_s - inputs.start_time_s});
+    synth::ExcitationOptions eo;
+    eo.contour = synth::ContourOptionsOfModel(model);
+    excitation = synth::ExcitationFromPhones(p, model_language, w, frames, inputs.frame_rate_hz, eo);
+    voicing = "voicing from the labels";
+  } else {
+    const Eigen::MatrixXd predicted = model.Predict(inputs.inputs);
+    excitation = synth::ExcitationFromLogRms(predicted.col(predicted.cols() - 1), inputs.frame_rate_hz,
+                                             synth::ContourOptionsOfModel(model));
+    voicing = "voiced where the predicted log RMS is within 20 dB of its 95th percentile";
+  }
+  const corpus::Audio audio = synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, args.rate);
+  corpus::WriteWav(args.output, audio);
+  std::printf("wrote %s: %.2f s at %d Hz from %d frames of %s (%s)\n", args.output.c_str(), audio.duration_s(),
+              audio.rate_hz, frames, args.markers.c_str(), voicing.c_str());
+}
+
+// ---------------------------------------------------------------------------------------------
+constexpr const char* kBenchText =
+    "The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background. It is easy to "
+    "tell the depth of a well. These days a chicken leg is a rare dish. Rice is often served in round bowls.";
+
+void RunBench(double min_seconds, const GlobalOptions&) {
+  const synth::Speech speech = synth::SpeakWithFlite(kBenchText);
+  const corpus::Audio& audio = speech.audio;
+  const acoustics::AnalysisOptions analysis;
+  const int frames = static_cast<int>(std::ceil(audio.duration_s() * analysis.frame_rate_hz));
+  acoustics::SpeechParameters p;
+  int runs = 0;
+  auto start = Clock::now();
+  do {
+    p = acoustics::AnalyseSpeech(audio, frames, "bench", analysis);
+    ++runs;
+  } while (SecondsSince(start) < min_seconds);
+  const double analysis_s = SecondsSince(start) / runs;
+  acoustics::SynthesisOptions synthesis;
+  synthesis.output_rate_hz = audio.rate_hz;
+  const acoustics::ExcitationTrack excitation = synth::ExcitationFromPitch(p.pitch);
+  int synth_runs = 0;
+  start = Clock::now();
+  do {
+    (void)acoustics::SynthesiseSpeech(p.frames, excitation, synthesis);
+    ++synth_runs;
+  } while (SecondsSince(start) < min_seconds);
+  const double synthesis_s = SecondsSince(start) / synth_runs;
+  std::printf("speech: %.2f s (flite, %d Hz), %d frames at %g Hz, LPC order %d at %d Hz\n", audio.duration_s(),
+              audio.rate_hz, frames, analysis.frame_rate_hz, analysis.lpc_order, analysis.analysis_rate_hz);
+  std::printf("analysis:  %.4f s per run (%d runs) = %.0f s of speech per second (LPC, LSP, YIN pitch)\n", analysis_s,
+              runs, audio.duration_s() / analysis_s);
+  std::printf("synthesis: %.4f s per run (%d runs) = %.0f s of speech per second (to %d Hz)\n", synthesis_s, synth_runs,
+              audio.duration_s() / synthesis_s, synthesis.output_rate_hz);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Harvard sentences (IEEE 1969), lists 10 and 11: none is in data/corpus/script_en.txt or the
+// pools it was selected from (checked when they were chosen), so the default corpus never saw them.
+constexpr const char* kIntelligibilitySentences[] = {
+    "The pipe began to rust while new.",        "Add the sum to the product of these three.",
+    "Thieves who rob friends deserve jail.",    "The ripe taste of cheese improves with age.",
+    "Act on these orders with great speed.",    "The hog crawled under the high fence.",
+    "Move the vat over the hot fire.",          "The bark of the pine tree was shiny and dark.",
+    "Leaves turn brown and yellow in the fall.", "The pennant waved when the wind blew.",
+    "Split the log with a quick, sharp blow.",  "Burn peat after the logs give out.",
+    "He ordered peach pie with ice cream.",     "Weave the carpet on the right hand side.",
+    "Hemp is a weed found in parts of the tropics.", "A lame back kept his score low.",
+    "We find joy in the simplest things.",      "Type out three lists of orders.",
+    "The harder he tried the less he got done.", "The boss ran the show with a watchful eye."};
+
+struct IntelligibilityArgs {
+  std::string sentences, model = "default", face = "builtin", csv, keep;
+};
+
+void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& global) {
+  const auto start = Clock::now();
+  std::vector<std::string> sentences;
+  if (args.sentences.empty()) {
+    sentences.assign(std::begin(kIntelligibilitySentences), std::end(kIntelligibilitySentences));
+  } else {
+    std::ifstream in(args.sentences);
+    if (!in) throw InputError(args.sentences, "", "cannot open the sentence file");
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty() && line[0] != '#' && line.find_first_not_of(" \t\r") != std::string::npos) sentences.push_back(line);
+    if (sentences.empty()) throw InputError(args.sentences, "", "no sentences (one a line, # comments)");
+  }
+  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  if (!face) throw UsageError("intelligibility needs a face model (--face): face motion comes from its gestural model");
+  std::filesystem::path model_path = args.model;
+  if (args.model == "default") {
+    StageProgress progress{global.quiet, {}};
+    model_path = synth::EnsureDefaultAcousticModel(*face, "en", [&progress](const std::string& s, int d, int t) {
+                   progress(s, d, t);
+                 }).path;
+  }
+  const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(model_path);
+  const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, &*face);
+  if (!args.keep.empty()) std::filesystem::create_directories(args.keep);
+
+  acoustics::SpeechRecogniser recogniser;
+  const synth::GestureTable table = synth::DefaultGestureTable();
+  acoustics::WordErrors totals[3];
+  const char* kinds[3] = {"tts", "resynth", "face"};
+  std::vector<std::string> csv_rows;
+  Progress progress("intelligibility", global.quiet);
+  for (std::size_t s = 0; s < sentences.size(); ++s) {
+    progress.Update(static_cast<long>(s), static_cast<long>(sentences.size()));
+    const std::string& text = sentences[s];
+    const synth::Speech speech = synth::SpeakWithFlite(text);
+    corpus::Audio audio[3];
+    audio[0] = speech.audio;
+    audio[1] = Resynthesise(speech.audio, "sentence " + std::to_string(s + 1), options.analysis);
+    // Face motion: the gestural model on flite's phones (the simulator's own motion, without
+    // head motion or noise), registered like the corpus, then speech from it alone.
+    const corpus::MarkerTrack track = synth::AnimateGestures(*face, table, speech.phones);
+    const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, "sentence " + std::to_string(s + 1), options.inputs,
+                                                                options.frame_rate_hz);
+    synth::CheckModelInputs(model, inputs.names, model_path.string(), inputs.face_fingerprint);
+    synth::ExcitationOptions eo;
+    eo.contour = synth::ContourOptionsOfModel(model);
+    const int frames = static_cast<int>(inputs.inputs.rows());
+    const acoustics::ExcitationTrack excitation =
+        synth::ExcitationFromPhones(speech.phones, "en", speech.words, frames, inputs.frame_rate_hz, eo);
+    audio[2] = synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, speech.audio.rate_hz);
+    const std::vector<std::string> reference = acoustics::NormaliseWords(text);
+    for (int k = 0; k < 3; ++k) {
+      const std::vector<std::string> words = recogniser.Recognise(audio[k], kinds[k]);
+      const acoustics::WordErrors e = acoustics::AlignWords(reference, words);
+      totals[k].substitutions += e.substitutions;
+      totals[k].deletions += e.deletions;
+      totals[k].insertions += e.insertions;
+      totals[k].reference_words += e.reference_words;
+      std::string hyp;
+      for (const auto& w : words) hyp += (hyp.empty() ? "" : " ") + w;
+      csv_rows.push_back(std::to_string(s + 1) + "," + kinds[k] + "," + std::to_string(e.accuracy()) + ",\"" + hyp + "\"");
+      if (!args.keep.empty())
+        corpus::WriteWav(std::filesystem::path(args.keep) / ("s" + std::to_string(s + 1) + "_" + kinds[k] + ".wav"), audio[k]);
+    }
+  }
+  progress.Done();
+  std::printf("PocketSphinx word accuracy on %zu sentences (%d words; en-us model, its trigram LM):\n",
+              sentences.size(), totals[0].reference_words);
+  const char* names[3] = {"flite TTS", "resynthesised (analysis-synthesis ceiling)", "synthesised from face motion"};
+  for (int k = 0; k < 3; ++k)
+    std::printf("  %-44s %6.1f %%  (S %d, D %d, I %d)\n", names[k], 100 * totals[k].accuracy(), totals[k].substitutions,
+                totals[k].deletions, totals[k].insertions);
+  std::printf("model %s; %.1f s\n", model_path.c_str(), SecondsSince(start));
+  if (!args.csv.empty()) {
+    CheckOutputFolder(args.csv);
+    corpus::AtomicOutputFile out(args.csv);
+    {
+      std::ofstream stream(out.temp_path());
+      stream << "sentence,kind,word_accuracy,recognised\n";
+      for (const auto& row : csv_rows) stream << row << '\n';
+    }
+    out.Commit();
+  }
+}
+
+}  // namespace
+
+void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global) {
+  auto* ac = app.add_subcommand("acoustics", "The linear face-to-acoustics model and speech from face motion")
+                 ->require_subcommand(1);
+
+  auto train = std::make_shared<TrainArgs>();
+  auto* t = ac->add_subcommand(
+      "train",
+      "Train the face-to-acoustics model on a corpus with markers and audio: inputs the face markers (head\n"
+      "motion removed) or the face model's coefficients with context frames, outputs LSPs and log RMS of the\n"
+      "speech at the marker frames; ridge λ by cross-validation. Prints the held-out evaluation; the split\n"
+      "(seed, held-out ids) and the corpus provenance are recorded in the model.\n"
+      "Example: viaface acoustics train $(viaface corpus default | head -1) -o en.acm --context 2\n"
+      "MOCHA-TIMIT (one utterance, lip and jaw coils): viaface acoustics train mocha/ -o mocha.acm --face none\n"
+      "  --markers UL,LL,LI --split time --holdout 0.5");
+  t->add_option("corpus", train->corpus, "Corpus folder (corpus.json, markers, audio)")->required();
+  t->add_option("-o,--output", train->output, "The .acm file to write")->required();
+  t->add_option("--face", train->face, "Face model (builtin, ict, makehuman, auto, M.vfm) or none")->capture_default_str();
+  t->add_option("--basis", train->basis, "Inputs: markers (x, y, z per face marker) or coefficients (the face model's)")
+      ->capture_default_str();
+  t->add_option("--markers", train->markers, "Only these face markers, comma-separated (e.g. UL,LL,LI)");
+  t->add_option("--context", train->context, "Frames of context either side")->capture_default_str()->check(CLI::Range(0, 30));
+  t->add_option("--components", train->components, "PCA components of the stacked inputs (0: all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 10000));
+  t->add_option("--order", train->order, "LPC order")->capture_default_str()->check(CLI::Range(2, 40));
+  t->add_option("--rate", train->rate, "Analysis rate (Hz)")->capture_default_str()->check(CLI::Range(4000, 48000));
+  t->add_option("--fps", train->fps, "Resample the markers to this rate first (0: the corpus's rate)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1000.0));
+  t->add_option("--split", train->split,
+                "utterances (a seeded choice of whole utterances held out) or time (each utterance's last part)")
+      ->capture_default_str();
+  t->add_option("--holdout", train->holdout, "Fraction held out")->capture_default_str()->check(CLI::Range(0.0, 0.95));
+  t->add_option("--seed", train->seed, "Seed of the split")->capture_default_str();
+  t->add_option("--max-utterances", train->max_utterances, "Use at most this many utterances (0: all)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  t->callback([train, &global] { RunTrain(*train, global); });
+
+  auto eval = std::make_shared<EvalArgs>();
+  auto* e = ac->add_subcommand(
+      "eval",
+      "Percent variance explained, 100 (1 - residual variance / variance), per parameter and overall, and\n"
+      "correlation, of a model on the held-out utterances it records (default), given ids, or --all.\n"
+      "Example: viaface acoustics eval en.acm $(viaface corpus default | head -1) --csv en-eval.csv");
+  e->add_option("model", eval->model, "The .acm file")->required();
+  e->add_option("corpus", eval->corpus, "Corpus folder")->required();
+  e->add_option("--ids", eval->ids, "Utterance ids, comma-separated (instead of the held-out ones)")->delimiter(',');
+  e->add_flag("--all", eval->all, "Every utterance of the corpus");
+  e->add_option("--face", eval->face, "Face model the model was trained with (or none)")->capture_default_str();
+  e->add_option("--csv", eval->csv, "Also write the table as CSV to this file");
+  e->callback([eval, &global] { RunEval(*eval, global); });
+
+  auto resynth = std::make_shared<ResynthArgs>();
+  auto* r = ac->add_subcommand(
+      "resynth",
+      "Analysis then synthesis of a recording with the tracker's own pitch: the analysis-synthesis ceiling\n"
+      "of speech from LSPs and log RMS.\nExample: viaface acoustics resynth take1.wav -o take1-lpc.wav");
+  r->add_option("audio", resynth->audio, "Audio file (WAV, FLAC)")->required();
+  r->add_option("-o,--output", resynth->output, "The WAV file to write")->required();
+  r->add_option("--order", resynth->order, "LPC order")->capture_default_str()->check(CLI::Range(2, 40));
+  r->add_option("--rate", resynth->rate, "Analysis rate (Hz)")->capture_default_str()->check(CLI::Range(4000, 48000));
+  r->add_option("--fps", resynth->fps, "Frames per second")->capture_default_str()->check(CLI::Range(10.0, 1000.0));
+  r->callback([resynth, &global] { RunResynth(*resynth, global); });
+
+  auto speak = std::make_shared<SpeakArgs>();
+  auto* s = ac->add_subcommand(
+      "speak",
+      "Speech from measured markers alone, through a face-to-acoustics model. Voicing and F0: from a\n"
+      "phone-labelled TextGrid when given (Fujisaki contour with accents on content words); else a plain\n"
+      "declination contour, voiced where the predicted log RMS is within 20 dB of its 95th percentile.\n"
+      "Example: viaface acoustics speak take1.csv --model en.acm --labels take1.TextGrid -o take1-face.wav");
+  s->add_option("markers", speak->markers, "Marker file (CSV, TSV, C3D, EMA)")->required();
+  s->add_option("-o,--output", speak->output, "The WAV file to write")->required();
+  s->add_option("--model", speak->model, "The .acm file")->required();
+  s->add_option("--labels", speak->labels, "Phone (and word) labels: TextGrid, .lab or .json");
+  s->add_option("--face", speak->face, "Face model the model was trained with (or none)")->capture_default_str();
+  s->add_option("--rate", speak->rate, "Output sample rate (Hz)")->capture_default_str()->check(CLI::Range(8000, 96000));
+  s->callback([speak, &global] { RunSpeak(*speak, global); });
+
+  auto seconds = std::make_shared<double>(1.0);
+  auto* b = ac->add_subcommand("bench",
+                               "Analysis and synthesis speed, in seconds of speech per second of wall time (one core),\n"
+                               "on about 10 s of flite speech.\nExample: viaface acoustics bench");
+  b->add_option("--seconds", *seconds, "Minimum wall time per measurement")->capture_default_str()->check(CLI::Range(0.0, 600.0));
+  b->callback([seconds, &global] { RunBench(*seconds, global); });
+
+  auto intel = std::make_shared<IntelligibilityArgs>();
+  auto* i = ac->add_subcommand(
+      "intelligibility",
+      "The intelligibility proxy: PocketSphinx word accuracy on sentences spoken three ways - flite TTS,\n"
+      "resynthesised from that audio's own analysis (the ceiling), and synthesised from face motion (the\n"
+      "gestural model's markers for flite's phones through the model, voicing and F0 from the phones).\n"
+      "Default sentences: 20 Harvard sentences (lists 10-11) not in the corpus scripts.\n"
+      "Example: viaface acoustics intelligibility --model default --csv intelligibility.csv");
+  i->add_option("--sentences", intel->sentences, "Text file, one sentence a line");
+  i->add_option("--model", intel->model, "The .acm file, or default (the cached default English model)")->capture_default_str();
+  i->add_option("--face", intel->face, "Face model of the gestural motion and of the model")->capture_default_str();
+  i->add_option("--csv", intel->csv, "Per sentence and kind: accuracy and recognised words");
+  i->add_option("--keep", intel->keep, "Folder to write every audio to (s1_tts.wav, s1_resynth.wav, s1_face.wav, …)");
+  i->callback([intel, &global] { RunIntelligibility(*intel, global); });
+}
+
+}  // namespace viaface::tools
