@@ -125,7 +125,13 @@ TEST_F(CodexCliTest, DumpJsonParsesWithTheRightCounts) {
     for (const auto& p : u) distinct.insert(p.empty() ? "pau" : viaface::codex::NormalisePhoneName(p));
     tokens += u.size();
   }
-  EXPECT_EQ(j["phones"].size(), distinct.size());
+  // Every codex phone is a label phone; the builder drops labels clipped to nothing at the ends of
+  // the marker span, so a phone seen only there may be missing from the codex (at most a couple).
+  std::set<std::string> listed;
+  for (const auto& p : j["phones"]) listed.insert(p.at("phone").get<std::string>());
+  for (const auto& name : listed) EXPECT_TRUE(distinct.count(name)) << name;
+  EXPECT_LE(distinct.size() - listed.size(), 2u);
+  EXPECT_GE(listed.size(), 25u);
   ASSERT_EQ(j["utterances"].size(), 3u);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(j["utterances"][i]["phones"].size(), phones[i].size()) << i;
   EXPECT_EQ(j["tokens"].size(), tokens);
