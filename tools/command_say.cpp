@@ -20,7 +20,9 @@
 #include "progress.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/error.h"
+#include "viaface/acoustics/face_acoustic_model.h"
 #include "viaface/synth/codex_training.h"
+#include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/front_end.h"
 #include "viaface/synth/say.h"
@@ -30,7 +32,7 @@ namespace {
 
 struct SayArgs {
   std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "builtin", codex;
-  std::string head = "natural", size = "640x480", phone_map, preset = "veryfast";
+  std::string head = "natural", size = "640x480", phone_map, preset = "veryfast", acoustic_model = "default";
   std::vector<std::string> also;
   double rate = 1.0, fps = 60.0;
   int crf = 20, chunk_words = 40;
@@ -86,6 +88,36 @@ codex::Codex LoadCodex(const std::string& file, synth::Language language, bool q
   return codex::ReadCodexFile(made.path);
 }
 
+// The face-to-acoustics model for --audio face: a file, or the default model of the language
+// for the built-in face (the face the default codex was made for; trained once, then cached).
+acoustics::FaceAcousticModel LoadAcousticModel(const std::string& file, synth::Language language, bool quiet,
+                                               std::string* name) {
+  if (file != "default") {
+    *name = file;
+    return acoustics::FaceAcousticModel::Load(file);
+  }
+  const std::string lang(synth::ToString(language));
+  const synth::FaceModel builtin = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+  Progress progress("acoustic model " + lang, quiet);
+  std::string shown;
+  const synth::DefaultAcousticModel made =
+      synth::EnsureDefaultAcousticModel(builtin, lang, [&](const std::string& stage, int done, int total) {
+        if (stage != shown && !quiet && ::isatty(STDERR_FILENO)) {
+          progress.Done();
+          std::fprintf(stderr, "viaface: default %s acoustic model: %s\n", lang.c_str(), stage.c_str());
+          shown = stage;
+        }
+        progress.Update(done, total);
+      });
+  progress.Done();
+  *name = made.path.string();
+  return acoustics::FaceAcousticModel::Load(made.path);
+}
+
+std::string ChunkText(const synth::SayProgress& p) {
+  return "chunk " + std::to_string(p.chunk) + "/" + std::to_string(p.total_chunks);
+}
+
 std::string BackoffText(const synth::SaySummary& s) {
   char text[160];
   std::snprintf(text, sizeof text, "triphone %d, viseme %d, diphone %d, monophone %d", s.backoff_counts[0],
@@ -117,8 +149,8 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   const std::string text_name = args.text_file.empty() ? "text" : args.text_file;
   // Options first (usage errors before any work), then the language, which reads the text.
   const synth::SayAudio audio = synth::SayAudioFromString(args.audio);
-  if (audio == synth::SayAudio::kFace)
-    throw UsageError("--audio face needs the face-to-acoustics model (issue 6), not available yet; use --audio tts or none");
+  if (audio != synth::SayAudio::kFace && args.acoustic_model != "default")
+    throw UsageError("--acoustic-model is for --audio face");
   const std::filesystem::path output = args.output;
   synth::SayAlso also = SideFiles(args.also, output);
   synth::Language language;
@@ -133,9 +165,14 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, language, global.quiet, &codex_name);
+  std::optional<acoustics::FaceAcousticModel> acoustic_model;
+  if (audio == synth::SayAudio::kFace) {
+    acoustic_model.emplace(LoadAcousticModel(args.acoustic_model, language, global.quiet, &options.acoustic_model_name));
+    options.acoustic_model = &*acoustic_model;
+  }
 
   Progress progress("say", global.quiet);
-  options.progress = [&](const synth::SayProgress& p) { progress.Update(p.frames_done, p.frames_total); };
+  options.progress = [&](const synth::SayProgress& p) { progress.Update(p.frames_done, p.frames_total, ChunkText(p)); };
   synth::SaySummary summary;
   try {
     summary = synth::SayToMovie(model, codex, codex_name, text, output, options);
@@ -149,7 +186,9 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
     std::fprintf(stderr, "viaface: wrote %s: %d frames, %.3f s at %g fps (%s, %d chunk%s, %d phones), face '%s'",
                  output.c_str(), summary.frames, summary.duration_s, args.fps, std::string(synth::ToString(language)).c_str(),
                  summary.chunks, summary.chunks == 1 ? "" : "s", summary.phones, model.name().c_str());
-    if (summary.audio_duration_s > 0) std::fprintf(stderr, ", audio %.3f s", summary.audio_duration_s);
+    if (summary.audio_duration_s > 0)
+      std::fprintf(stderr, ", audio %.3f s (%s)", summary.audio_duration_s,
+                   audio == synth::SayAudio::kFace ? "from the face" : "text-to-speech");
     std::fprintf(stderr, "; back-off: %s; lips closed by constraint in %d of %d bilabials\n", BackoffText(summary).c_str(),
                  summary.closures_enforced, summary.bilabials);
     for (const auto& f : summary.fallbacks) std::fprintf(stderr, "viaface: phone mapping: %s\n", f.c_str());
@@ -209,7 +248,7 @@ double CurrentRssMiB() {
 
 struct BenchSayArgs {
   std::vector<std::string> faces{"builtin", "ict"};
-  std::string size = "640x480", preset = "veryfast", codex;
+  std::string size = "640x480", preset = "veryfast", codex, audio = "tts";
   double fps = 60.0;
   int words = 0;
 };
@@ -227,7 +266,7 @@ BenchRun TimeSay(const synth::FaceModel& model, const codex::Codex& codex, const
   BenchRun run;
   Progress progress(label, quiet);
   options.progress = [&](const synth::SayProgress& p) {
-    progress.Update(p.frames_done, p.frames_total);
+    progress.Update(p.frames_done, p.frames_total, ChunkText(p));
     if (p.frames_done % 60 == 0) {
       const double rss = CurrentRssMiB();
       run.rss_max_mib = std::max(run.rss_max_mib, rss);
@@ -252,12 +291,22 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
   say.size = args.size;
   say.preset = args.preset;
   say.fps = args.fps;
-  const synth::SayOptions options = MakeOptions(say, synth::Language::kEnglish);
+  say.audio = args.audio;
+  synth::SayOptions options = MakeOptions(say, synth::Language::kEnglish);
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, synth::Language::kEnglish, global.quiet, &codex_name);
+  std::optional<acoustics::FaceAcousticModel> acoustic_model;
+  if (options.audio == synth::SayAudio::kFace) {
+    acoustic_model.emplace(LoadAcousticModel("default", synth::Language::kEnglish, global.quiet, &options.acoustic_model_name));
+    options.acoustic_model = &*acoustic_model;
+  }
   std::printf("machine: %s\n", MachineDescription().c_str());
-  std::printf("say: %dx%d, %g fps, x264 %s, audio tts (flite), codex %s\n", options.render.width,
-              options.render.height, args.fps, args.preset.c_str(), codex_name.c_str());
+  std::printf("say: %dx%d, %g fps, x264 %s, audio %s, codex %s\n", options.render.width, options.render.height,
+              args.fps, args.preset.c_str(),
+              options.audio == synth::SayAudio::kTts    ? "tts (flite)"
+              : options.audio == synth::SayAudio::kFace ? "face (the default acoustic model)"
+                                                        : "none",
+              codex_name.c_str());
   std::printf("%-10s %10s %10s %10s %12s %14s\n", "face", "speech s", "wall s", "x real", "frames/s", "peak RSS MiB");
   std::fflush(stdout);
   std::optional<synth::FaceModel> first_model;
@@ -299,6 +348,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
       "Examples: viaface say \"The birch canoe slid on the smooth planks.\"\n"
       "          viaface say --lang ja \"mukashi mukashi aru tokoro ni\" -o momotaro.mp4\n"
       "          viaface say --text-file story.txt --also wav,csv,textgrid,vpt --explain -o story.mp4\n"
+      "          viaface say --audio face \"Leaves turn brown and yellow in the fall.\" -o face.mp4\n"
       "The first use builds the default corpus and codex of the language (about a minute; cached).");
   auto* text = cmd->add_option("text", args->text, "The text to say (English, or Japanese in romaji or kana)");
   cmd->add_option("--text-file", args->text_file, "Read the text from this UTF-8 file ('-': stdin)");
@@ -306,7 +356,12 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--audio", args->audio,
                   "tts: the text-to-speech waveform (flite / espeak-ng) whose timing drives the face; none: "
-                  "a silent movie; face: speech from the face motion (not available yet)")
+                  "a silent movie; face: speech synthesised from the face motion itself (the linear "
+                  "face-to-acoustics model)")
+      ->capture_default_str();
+  cmd->add_option("--acoustic-model", args->acoustic_model,
+                  "Face-to-acoustics model for --audio face (viaface acoustics train); default: the built-in "
+                  "model of the language, trained on first use (under a minute; cached)")
       ->capture_default_str();
   cmd->add_option("--lang", args->lang, "en, ja, or auto (kana or romaji that is not English → ja)")->capture_default_str();
   cmd->add_option("--rate", args->rate, "Speaking-rate factor (> 1 faster)")->capture_default_str()->check(CLI::Range(0.25, 4.0));
@@ -356,6 +411,7 @@ void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--codex", args->codex, "Codex file (default: the built-in English codex)");
+  cmd->add_option("--audio", args->audio, "tts, face or none (as for say)")->capture_default_str();
   cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
   cmd->add_option("--fps", args->fps, "Frame rate")->capture_default_str()->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--preset", args->preset, "x264 preset")->capture_default_str();

@@ -13,7 +13,7 @@ Progress::Progress(std::string label, bool quiet)
 
 Progress::~Progress() { Done(); }
 
-void Progress::Update(long done, long total) {
+void Progress::Update(long done, long total, const std::string& detail) {
   if (!enabled_ || total <= 0) return;
   const auto now = std::chrono::steady_clock::now();
   // Redraw at most ten times a second, and only once the job has run long enough to matter.
@@ -25,9 +25,9 @@ void Progress::Update(long done, long total) {
   const int filled = static_cast<int>(fraction * width + 0.5);
   const double elapsed = std::chrono::duration<double>(now - start_).count();
   const double eta = fraction > 0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
-  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%  %ld/%ld  eta %.0fs ", label_.c_str(), filled,
+  std::fprintf(stderr, "\r%s [%.*s%*s] %3d%%  %ld/%ld%s%s  eta %.0fs ", label_.c_str(), filled,
                "##############################", width - filled, "", static_cast<int>(fraction * 100 + 0.5), done,
-               total, eta);
+               total, detail.empty() ? "" : "  ", detail.c_str(), eta);
   std::fflush(stderr);
   drawn_ = true;
 }

@@ -10,7 +10,8 @@ class Progress {
  public:
   Progress(std::string label, bool quiet);
   ~Progress();
-  void Update(long done, long total);
+  /// `detail` (e.g. "chunk 3/12") is shown after the counts.
+  void Update(long done, long total, const std::string& detail = {});
   void Done();
 
  private:

@@ -1,6 +1,7 @@
 #include "viaface/synth/flite_speech.h"
 
 #include <algorithm>
+#include <cstdlib>
 #include <mutex>
 #include <set>
 
@@ -119,6 +120,9 @@ Speech SpeakWithFlite(const std::string& text, double rate) {
   if (voice == nullptr) throw InputError("flite", "", "cannot load the cmu_us_slt voice");
   // duration_stretch > 1 slows speech down.
   feat_set_float(voice->features, "duration_stretch", static_cast<float>(1.0 / rate));
+  // flite draws the noise of its excitation from the C library's rand(): seeded here, every
+  // call gives the same waveform for the same text, however many came before it in the process.
+  std::srand(1);
   cst_utterance* utterance = flite_synth_text(text.c_str(), voice);
   if (utterance == nullptr) throw InputError("flite", "", "could not synthesise '" + text + "'");
   Speech speech;

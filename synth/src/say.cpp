@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <future>
 #include <limits>
 #include <Eigen/Dense>
 #include <map>
@@ -25,6 +26,7 @@
 #include "viaface/corpus/rigid_transform.h"
 #include "viaface/corpus/textgrid.h"
 #include "viaface/render/movie_writer.h"
+#include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::synth {
@@ -602,10 +604,12 @@ PhoneTrajectory SynthesiseTrajectory(const codex::Codex& codex, const std::vecto
 
 SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                       const std::string& text, const std::filesystem::path& output, const SayOptions& options) {
-  if (options.audio == SayAudio::kFace)
-    throw UsageError("--audio face needs the face-to-acoustics model (issue 6), not available yet; use --audio tts or none");
-  if (!options.also.wav.empty() && options.audio != SayAudio::kTts)
-    throw UsageError("--also wav needs speech to write: use --audio tts");
+  if (options.audio == SayAudio::kFace && options.acoustic_model == nullptr)
+    throw UsageError("--audio face needs a face-to-acoustics model");
+  if (options.audio == SayAudio::kFace && !(options.face_audio_rate_hz >= 8000))
+    throw UsageError("the face audio rate must be at least 8000 Hz");
+  if (!options.also.wav.empty() && options.audio == SayAudio::kNone)
+    throw UsageError("--also wav needs speech to write: use --audio tts or face");
   if (!(options.fps > 0)) throw UsageError("--fps must be positive");
   SaySummary summary;
 
@@ -642,16 +646,49 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   if (options.head.kind != HeadMode::Kind::kFixed && !head.moving())
     summary.notes.push_back("head fixed: the codex has no natural head motion");
 
+  // --audio face speaks from the codex's own markers (the frame of the face it was built for,
+  // as the acoustic model of that face was trained), before any retargeting: the sound follows
+  // the motion, whichever face shows it. The model must read those markers: a one-frame track
+  // of the codex's neutral markers through the model's own input path says what its inputs are.
+  const bool face_audio = options.audio == SayAudio::kFace;
+  FaceAcousticCorpusOptions face_audio_options;
+  ExcitationOptions excitation_options;
+  const std::string language_code(ToString(options.language));
+  auto codex_marker_track = [&](const Eigen::MatrixXd& markers) {
+    corpus::MarkerTrack track;
+    track.rate_hz = options.fps;
+    for (const auto& name : codex.channels().marker_names) track.markers.push_back({name, corpus::MarkerRole::kFace});
+    track.positions = markers;
+    return track;
+  };
+  if (face_audio) {
+    face_audio_options = CorpusOptionsOfModel(*options.acoustic_model, retarget.identity ? &model : nullptr);
+    const Eigen::VectorXd& neutral = codex.channels().neutral_markers;
+    if (neutral.size() != static_cast<Eigen::Index>(3 * codex.channels().marker_names.size()))
+      throw InputError(codex_name, "channels", "the codex has no neutral markers for --audio face");
+    FaceInputs probe;
+    try {
+      probe = FaceInputsFromTrack(codex_marker_track(neutral.transpose()), "codex", face_audio_options.inputs,
+                                  face_audio_options.frame_rate_hz);
+    } catch (const InputError& e) {  // e.g. a model of another marker set, whose markers the codex lacks
+      throw InputError(options.acoustic_model_name, "inputs",
+                       "the model cannot read the markers of the codex " + codex_name + ": " + e.cause());
+    }
+    CheckModelInputs(*options.acoustic_model, probe.names, options.acoustic_model_name, probe.face_fingerprint);
+    excitation_options.contour = ContourOptionsOfModel(*options.acoustic_model);
+  }
+
   // 3. The first chunk's speech gives the audio rate the writer needs.
   FrontEndOptions speak = options.front_end;
   speak.waveform = options.audio == SayAudio::kTts;
   std::optional<SpokenChunk> next = SpeakChunk(chunks[0], options.language, speak);
-  int audio_rate = 0;
+  int audio_rate = face_audio ? options.face_audio_rate_hz : 0;
   if (speak.waveform) {
     if (!next->audio || next->audio->rate_hz <= 0)
       throw InputError("text", "chunk 1", "the speech synthesiser gave no audio for " + Quoted(chunks[0]));
     audio_rate = next->audio->rate_hz;
   }
+  summary.audio_rate_hz = audio_rate;
 
   render::MovieOptions movie;
   movie.width = options.render.width;
@@ -720,17 +757,23 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   std::size_t samples_done = 0;  // audio written: always round(frames_done · rate / fps) samples
   std::optional<Planned> current;
   if (auto first = speak_from(0)) current = plan(first->first, std::move(first->second), 0);
+  // Speech of the chunk after `following`, made on a second thread while `current` renders: the
+  // speech synthesiser is the slowest part after rendering, and only that thread uses it then.
+  using SpokenAhead = std::optional<std::pair<int, SpokenChunk>>;
+  std::future<SpokenAhead> ahead;
+  if (current) ahead = std::async(std::launch::async, speak_from, current->index + 1);
   while (current) {
     // One chunk ahead, so this chunk's spline sees the next chunk's first via points.
     std::optional<Planned> following;
-    if (auto spoken = speak_from(current->index + 1))
+    if (auto spoken = ahead.get())
       following = plan(spoken->first, std::move(spoken->second), current->first_frame + current->frames);
+    if (following) ahead = std::async(std::launch::async, speak_from, following->index + 1);
     Planned& c = *current;
     const int frames = c.frames;
     const double t0 = c.first_frame / options.fps;
     const codex::MinJerkSpline spline(via_sequence.Window(t0, (c.first_frame + frames - 1) / options.fps));
-    const Eigen::MatrixXd markers =
-        ApplyRetarget(retarget, CodexMarkersOfChannels(codex.channels(), spline.Sample(options.fps, t0, frames)));
+    const Eigen::MatrixXd codex_markers = CodexMarkersOfChannels(codex.channels(), spline.Sample(options.fps, t0, frames));
+    const Eigen::MatrixXd markers = ApplyRetarget(retarget, codex_markers);
     progress.chunk = c.index + 1;
     progress.frames_total = frames_done + frames + frames_after[c.index];
 
@@ -753,7 +796,19 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
 
     // The chunk's audio, padded with silence or trimmed so the running total stays in sync.
     std::vector<float> audio;
-    if (audio_rate > 0) {
+    if (face_audio) {
+      const std::string name = "chunk " + std::to_string(c.index + 1);
+      const FaceInputs inputs =
+          FaceInputsFromTrack(codex_marker_track(codex_markers), name, face_audio_options.inputs,
+                              face_audio_options.frame_rate_hz);
+      const acoustics::ExcitationTrack excitation =
+          ExcitationFromPhones(c.spoken.phones, language_code, c.spoken.words, static_cast<int>(inputs.inputs.rows()),
+                               inputs.frame_rate_hz, excitation_options);
+      audio = SpeechFromFaceMarkers(*options.acoustic_model, inputs.inputs, inputs.frame_rate_hz, excitation, audio_rate)
+                  .samples;
+      const auto until = static_cast<std::size_t>(std::llround((frames_done + frames) * audio_rate / options.fps));
+      audio.resize(until - samples_done, 0.0f);
+    } else if (audio_rate > 0) {
       if (!c.spoken.audio || c.spoken.audio->rate_hz != audio_rate)
         throw InputError("text", "chunk " + std::to_string(c.index + 1),
                          "the speech synthesiser changed its sample rate or gave no audio");

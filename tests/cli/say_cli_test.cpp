@@ -23,6 +23,7 @@
 #include "viaface/synth/builtin_head.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
+#include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/face_model.h"
 #include "viaface/synth/gestural_model.h"
 #include "viaface/synth/say.h"
@@ -77,6 +78,20 @@ class SayCliTest : public ::testing::Test {
                  {"en_f", "en", "Who would push the wool hook with a thin thumb?"},
                  {"en_g", "en", "The birch canoe slid on the smooth planks."}}},
                *dir_ / "corpus-en", EnglishCodex());
+    // A face-to-acoustics model of that corpus (the default options: all 18 face markers).
+    const corpus::Corpus english = corpus::LoadCorpus(*dir_ / "corpus-en");
+    synth::FaceAcousticCorpusOptions acoustic = synth::DefaultFaceAcousticOptions(Builtin());
+    synth::TrainFaceAcoustics(english, acoustic).model.Save(EnglishAcousticModel());
+    // A model of another marker set (MOCHA-TIMIT's lip coils), fitted to noise.
+    viaface::acoustics::FaceAcousticUtterance noise{"noise", Eigen::MatrixXd::Random(400, 6),
+                                                    Eigen::MatrixXd::Random(400, 13)};
+    std::vector<std::string> outputs;
+    for (int i = 1; i <= 12; ++i) outputs.push_back("lsp" + std::to_string(i));
+    outputs.push_back("log_rms");
+    viaface::acoustics::FaceAcousticModel other = viaface::acoustics::FaceAcousticModel::Train(
+        {noise}, {"UL.x", "UL.y", "UL.z", "LL.x", "LL.y", "LL.z"}, outputs);
+    other.metadata_json = R"({"basis": "markers", "markers": ["UL", "LL"]})";
+    other.Save(OtherMarkersAcousticModel());
     // Japanese: the opening of Momotaro (every viseme class of the mora front end's inventory).
     BuildCodex({{{"ja_a", "ja", "mukashi mukashi, aru tokoro ni, ojiisan to obaasan ga sunde imashita."},
                  {"ja_b", "ja", "ojiisan wa yama e shibakari ni, obaasan wa kawa e sentaku ni ikimashita."},
@@ -97,6 +112,8 @@ class SayCliTest : public ::testing::Test {
   static fs::path EnglishCodex() { return *dir_ / "en.codex"; }
   static fs::path JapaneseCodex() { return *dir_ / "ja.codex"; }
   static fs::path TinyCodex() { return *dir_ / "tiny.codex"; }
+  static fs::path EnglishAcousticModel() { return *dir_ / "en.acm"; }
+  static fs::path OtherMarkersAcousticModel() { return *dir_ / "mocha-lips.acm"; }
   static fs::path* dir_;
 };
 fs::path* SayCliTest::dir_ = nullptr;
@@ -262,6 +279,69 @@ TEST_F(SayCliTest, JapaneseRomajiGivesASyncedMovieWhoseMouthFollowsThePhones) {
   EXPECT_EQ(automatic.exit_code, 0) << automatic.output;
 }
 
+// The log RMS (natural log) of each 1/60 s frame of a recording.
+std::vector<double> FrameLogRms(const corpus::Audio& audio, int frames) {
+  std::vector<double> out(frames, -20.0);
+  for (int f = 0; f < frames; ++f) {
+    const auto a = static_cast<std::size_t>(std::llround(f * audio.rate_hz / 60.0));
+    const auto b = std::min(audio.samples.size(), static_cast<std::size_t>(std::llround((f + 1) * audio.rate_hz / 60.0)));
+    double energy = 0;
+    for (std::size_t i = a; i < b; ++i) energy += double(audio.samples[i]) * audio.samples[i];
+    if (b > a) out[f] = 0.5 * std::log(energy / double(b - a) + 1e-12);
+  }
+  return out;
+}
+
+// --audio face: the sound is made from the face motion itself, so it must be in the movie, as
+// long as the video, audible, and louder where the lips are apart than where they meet.
+TEST_F(SayCliTest, AudioFromTheFaceIsSyncedAndLoudestWhereTheMouthIsOpen) {
+  const fs::path movie = Dir() / "face-audio.mp4";
+  const auto run = RunViaface("say \"Bob bought a big bag of bagels, and papa may buy a map.\" --audio face --codex " +
+                              Quote(EnglishCodex()) + " --acoustic-model " + Quote(EnglishAcousticModel()) +
+                              " --head fixed --size 160x120 --also wav,csv,textgrid -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  ASSERT_TRUE(info.has_audio);
+  EXPECT_EQ(info.audio_codec, "aac");
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60.0) << "audio and video durations differ";
+  const corpus::Audio wav = corpus::ReadAudio(Dir() / "face-audio.wav");
+  EXPECT_EQ(wav.rate_hz, 16000);
+  EXPECT_NEAR(wav.duration_s(), info.video_frames / 60.0, 1.0 / wav.rate_hz);
+  float peak = 0;
+  for (float x : wav.samples) {
+    ASSERT_TRUE(std::isfinite(x));
+    peak = std::max(peak, std::abs(x));
+  }
+  EXPECT_GT(peak, 0.05f) << "the speech from the face is silent";
+
+  // Loudness against the lips: frame log RMS correlates with the lip aperture of the CSV, and
+  // open vowels are louder than bilabials by a wide margin.
+  const corpus::MarkerTrack csv = corpus::ReadMarkerFile(Dir() / "face-audio.csv");
+  const Eigen::VectorXd aperture = synth::LipAperture(csv);
+  const std::vector<double> loudness = FrameLogRms(wav, csv.frame_count());
+  double sa = 0, sl = 0, saa = 0, sll = 0, sal = 0;
+  const int n = csv.frame_count();
+  for (int f = 0; f < n; ++f) {
+    sa += aperture[f], sl += loudness[f], saa += aperture[f] * aperture[f];
+    sll += loudness[f] * loudness[f], sal += aperture[f] * loudness[f];
+  }
+  const double r = (n * sal - sa * sl) / std::sqrt((n * saa - sa * sa) * (n * sll - sl * sl));
+  EXPECT_GT(r, 0.4) << "speech from the face barely follows the mouth";
+  const corpus::LabelTier* phones = corpus::ReadLabels(Dir() / "face-audio.TextGrid").Find("phones");
+  ASSERT_NE(phones, nullptr);
+  double open = 0, closed = 0;
+  int open_n = 0, closed_n = 0;
+  for (const auto& label : phones->labels) {
+    for (int f = int(std::ceil(label.start_s * 60)); f < std::min(n, int(std::ceil(label.end_s * 60))); ++f) {
+      if (IsOpenVowel(label.text)) open += loudness[f], ++open_n;
+      if (IsBilabial(label.text)) closed += loudness[f], ++closed_n;
+    }
+  }
+  ASSERT_GT(open_n, 0);
+  ASSERT_GT(closed_n, 0);
+  EXPECT_GT(open / open_n, closed / closed_n + std::log(3.0)) << "open vowels are not 10 dB louder than bilabials";
+}
+
 TEST_F(SayCliTest, TwoRunsGiveByteIdenticalFiles) {
   for (const std::string name : {"one", "two"}) {
     const auto run = RunViaface("say \"Bob bought a big bag.\" --codex " + Quote(EnglishCodex()) +
@@ -270,6 +350,14 @@ TEST_F(SayCliTest, TwoRunsGiveByteIdenticalFiles) {
   }
   for (const std::string ext : {".mp4", ".wav", ".csv", ".TextGrid", ".vpt"})
     EXPECT_TRUE(Contents(Dir() / ("one" + ext)) == Contents(Dir() / ("two" + ext))) << ext << " differs";
+  for (const std::string name : {"face-one", "face-two"}) {
+    const auto run = RunViaface("say \"Bob bought a big bag.\" --audio face --acoustic-model " +
+                                Quote(EnglishAcousticModel()) + " --codex " + Quote(EnglishCodex()) +
+                                " --size 160x120 --also wav -o " + Quote(Dir() / (name + ".mp4")));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  for (const std::string ext : {".mp4", ".wav"})
+    EXPECT_TRUE(Contents(Dir() / ("face-one" + ext)) == Contents(Dir() / ("face-two" + ext))) << ext << " differs";
 }
 
 TEST_F(SayCliTest, ALongTextIsSpokenInChunksThatStayInSync) {
@@ -342,10 +430,27 @@ TEST_F(SayCliTest, BadCodexesAndOptionsAreRefusedWithOneLine) {
   ExpectRefused("\"Bob.\" --codex " + Quote(dir / "missing.codex"), 1, "missing.codex", dir);
   // A Japanese codex for English text: phones it cannot express.
   ExpectRefused("--lang en \"Bob thinks.\" --codex " + Quote(JapaneseCodex()), 1, "viaface: error:", dir);
-  ExpectRefused("\"Bob.\" --audio face --codex " + Quote(EnglishCodex()), 2, "issue 6", dir);
   ExpectRefused("\"Bob.\" --audio none --codex " + Quote(EnglishCodex()), 2, "--also wav", dir);
   ExpectRefused("\"Bob.\" --also mp3 --codex " + Quote(EnglishCodex()), 2, "--also 'mp3'", dir);
   ExpectRefused("\"Bob.\" --head sideways --codex " + Quote(EnglishCodex()), 2, "--head", dir);
+}
+
+TEST_F(SayCliTest, AudioFromTheFaceIsRefusedClearlyWhenTheModelDoesNotFit) {
+  const fs::path dir = Dir() / "bad-acoustics";
+  fs::create_directories(dir);
+  const std::string say = "\"Bob.\" --audio face --codex " + Quote(EnglishCodex());
+  // A model of other inputs: named, with the markers it wants.
+  ExpectRefused(say + " --acoustic-model " + Quote(OtherMarkersAcousticModel()), 1,
+                OtherMarkersAcousticModel().string() + ": inputs", dir);
+  ExpectRefused(say + " --acoustic-model " + Quote(OtherMarkersAcousticModel()), 1, "UL", dir);
+  // A truncated model file and a missing one: named.
+  const std::string bytes = Contents(EnglishAcousticModel());
+  std::ofstream(dir / "cut.acm", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  ExpectRefused(say + " --acoustic-model " + Quote(dir / "cut.acm"), 1, "cut.acm", dir);
+  ExpectRefused(say + " --acoustic-model " + Quote(dir / "missing.acm"), 1, "missing.acm", dir);
+  // A model without --audio face is a usage error.
+  ExpectRefused("\"Bob.\" --acoustic-model " + Quote(EnglishAcousticModel()) + " --codex " + Quote(EnglishCodex()), 2,
+                "--acoustic-model", dir);
 }
 
 // The one test that uses the default codex: the first run builds the default English corpus and

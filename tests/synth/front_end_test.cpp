@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -619,5 +620,17 @@ TEST(PhoneMapping, AMappingFileOverridesAndIsChecked) {
   std::filesystem::remove_all(dir);
 }
 
+// flite's excitation noise comes from rand(): the same text gives the same samples however much
+// else was spoken before it in the process (say speaks chunks on a second thread, in turn).
+TEST(FliteSpeech, TheSameTextGivesTheSameSamplesWithinAProcess) {
+  const Speech first = SpeakWithFlite("Thieves who rob friends deserve jail.");
+  std::rand();
+  SpeakWithFlite("Something else in between, to move any hidden state on.");
+  const Speech again = SpeakWithFlite("Thieves who rob friends deserve jail.");
+  ASSERT_EQ(first.audio.samples.size(), again.audio.samples.size());
+  EXPECT_TRUE(first.audio.samples == again.audio.samples);
+}
+
 }  // namespace
 }  // namespace viaface::synth
+

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/acoustics/face_acoustic_model.h"
 #include "viaface/codex/codex.h"
 #include "viaface/codex/unit_selection.h"
 #include "viaface/corpus/marker_track.h"
@@ -50,6 +51,11 @@ struct SayOptions {
   codex::SelectionOptions selection;
   std::string phone_mapping_file;          // optional (front_end.h CheckPhoneMapping)
   SayAlso also;
+  /// --audio face: the face-to-acoustics model (synth/face_acoustics.h) of the codex's face
+  /// markers; its name in errors; the rate of the speech it makes.
+  const acoustics::FaceAcousticModel* acoustic_model = nullptr;
+  std::string acoustic_model_name = "acoustic model";
+  int face_audio_rate_hz = 16000;
   int chunk_words = 40;
   bool explain = false;                    // collect ExplainSelection lines
   bool close_bilabials = true;             // EnforceBilabialClosure on every chunk
@@ -64,6 +70,7 @@ struct SaySummary {
   int backoff_counts[4] = {0, 0, 0, 0};  // per codex::BackoffLevel
   std::vector<std::string> fallbacks;    // phone-mapping fallbacks used
   std::string explanation;               // when options.explain
+  int audio_rate_hz = 0;                 // of the audio stream (0 when none)
   /// What the run decided on its own, for the record: "head fixed: the codex has no natural
   /// head motion", "skipped chunk 3 (punctuation only): '…'", "markers retargeted onto face
   /// 'ict' (rest: relaxed posture)".
@@ -72,9 +79,20 @@ struct SaySummary {
   int bilabials = 0, closures_enforced = 0;  // see EnforceBilabialClosure
 };
 
-/// The whole pipeline into `output` (.mp4 / .mkv / .mov, atomic). --audio face throws
-/// UsageError until the face-to-acoustics model exists. Throws InputError for text with
-/// nothing to say, a phone the codex cannot express, unreadable text.
+/// The whole pipeline into `output` (.mp4 / .mkv / .mov, atomic). Throws InputError for text with
+/// nothing to say, a phone the codex cannot express, unreadable text, an acoustic model for
+/// other inputs than this face's markers (CheckModelInputs); UsageError for --audio face without
+/// a model.
+///
+/// Audio: tts, the speech synthesiser's waveform of each chunk (its phone timing drives the
+/// face); face, speech synthesised from each chunk's rendered face markers alone by the linear
+/// face-to-acoustics model (SpeechFromFaceMarkers) from each chunk's face markers as the codex
+/// gives them, before retargeting (the frame of the face the codex, and the model, were made
+/// for), read as the model reads them (FaceInputsFromTrack); excitation from the front end's
+/// phones and words (ExcitationFromPhones, F0 from the model's corpus statistics). Sound and face
+/// come from the same motion; the movie's audio is as long as its video, as with tts. none.
+/// A chunk is spoken (the front end, and flite or espeak-ng for tts) on a second thread while
+/// the chunk before it is rendered.
 ///
 /// The whole text goes through the front end (phones only, no waveform) before anything is
 /// rendered, so bad input fails at once and the progress total is known; chunks of punctuation
