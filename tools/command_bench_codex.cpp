@@ -1,7 +1,6 @@
 // viaface bench codex: the accuracy evaluation of issue 5. Held-out utterances of a corpus are
 // synthesised from their own phone timing through a codex built from the rest, and compared with
 // the recorded face markers, against the two coarticulation baselines.
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -9,14 +8,15 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <set>
 #include <sstream>
-#include <thread>
 
+#include "bench_machine.h"
 #include "commands.h"
 #include "progress.h"
 #include "viaface/codex/coarticulation_baselines.h"
@@ -38,21 +38,6 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
-
-std::string Machine() {
-  std::string cpu = "unknown CPU";
-  std::ifstream info("/proc/cpuinfo");
-  for (std::string line; std::getline(info, line);)
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
-  const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGE_SIZE);
-  char text[512];
-  std::snprintf(text, sizeof text, "%s, %u cores, %.0f GiB", cpu.c_str(), std::thread::hardware_concurrency(),
-                static_cast<double>(pages) * page / (1024.0 * 1024 * 1024));
-  return text;
-}
 
 struct BenchCodexArgs {
   std::string corpus, face = "builtin", basis = "coefficients", csv;
@@ -81,6 +66,44 @@ std::vector<codex::TargetPhone> TargetsOf(const std::vector<codex::TrainingPhone
     targets.push_back({codex::NormalisePhoneName(p.phone), start, p.end_s});
   }
   return targets;
+}
+
+// The lips in the bilabials: per /p b m/ phone of the held-out labels, the smallest distance
+// between LIP_UPPER and LIP_LOWER over the frames inside it, per method and in the recording.
+struct ClosureStats {
+  std::vector<double> minima[4];  // codex, cohen-massaro, keyframe, recorded (mm)
+};
+
+// Adds the bilabials of one utterance. markers[k] holds method k's frames, its row g at recorded
+// frame g + first[k]; recorded rows are frames of the recording (rate, start as given).
+void AddClosures(ClosureStats& stats, const std::vector<codex::TargetPhone>& phones,
+                 const Eigen::MatrixXd* const markers[4], const long first[4], int upper, int lower, double rate_hz,
+                 double start_s) {
+  for (const auto& p : phones) {
+    if (p.phone != "p" && p.phone != "b" && p.phone != "m") continue;
+    const long f0 = std::lround(std::ceil((p.start_s - start_s) * rate_hz - 1e-9));
+    const long f1 = std::lround(std::ceil((p.end_s - start_s) * rate_hz - 1e-9));
+    double smallest[4];
+    bool complete = true;
+    for (int k = 0; k < 4 && complete; ++k) {
+      smallest[k] = std::numeric_limits<double>::infinity();
+      for (long f = f0; f < f1; ++f) {
+        const long g = f - first[k];
+        if (g < 0 || g >= markers[k]->rows()) continue;
+        const double d = (markers[k]->row(g).segment<3>(3 * upper) - markers[k]->row(g).segment<3>(3 * lower)).norm();
+        if (std::isfinite(d)) smallest[k] = std::min(smallest[k], d);
+      }
+      complete = std::isfinite(smallest[k]);
+    }
+    if (!complete) continue;  // a phone outside some method's frames, or a gap in the recording
+    for (int k = 0; k < 4; ++k) stats.minima[k].push_back(smallest[k]);
+  }
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
 }
 
 // Per method and marker: the synthesised and recorded coordinates of every compared frame.
@@ -202,7 +225,7 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
     options.exclude.push_back(corpus.entry(i).id);
   }
 
-  std::printf("machine: %s\n", Machine().c_str());
+  std::printf("machine: %s\n", MachineDescription().c_str());
   std::printf("corpus: %s (%d utterances, %s); held out the last %d (%s ... %s)\n", dir.c_str(), n,
               std::string(corpus::ToString(corpus.manifest().provenance.kind)).c_str(), args.holdout,
               corpus.entry(held_out.front()).id.c_str(), corpus.entry(held_out.back()).id.c_str());
@@ -258,6 +281,8 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
   int evaluated = 0;
   long backoff[4] = {0, 0, 0, 0};
   std::vector<std::string> notes;
+  ClosureStats closures;
+  int upper = -1, lower = -1;
   Progress progress("held-out synthesis", global.quiet);
   for (std::size_t h = 0; h < held_out.size(); ++h) {
     progress.Update(static_cast<long>(h + 1), static_cast<long>(held_out.size()));
@@ -280,6 +305,10 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
       if (marker_names != cx.channels().marker_names)
         throw InputError(dir.string(), "utterance " + id, "its face markers are not the codex's, in the same order");
       for (auto& s : series) s.resize(marker_names.size());
+      for (std::size_t m = 0; m < marker_names.size(); ++m) {
+        if (marker_names[m] == "LIP_UPPER") upper = static_cast<int>(m);
+        if (marker_names[m] == "LIP_LOWER") lower = static_cast<int>(m);
+      }
     }
     std::vector<codex::TrainingPhone> labelled;
     for (const auto& l : tier->labels) labelled.push_back({l.text, l.start_s, l.end_s});
@@ -309,8 +338,16 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
           codex::CohenMassaroTrajectory(targets, phones, recorded.rate_hz, t0_s, static_cast<int>(count));
       const Eigen::MatrixXd keyframes =
           codex::KeyframeTrajectory(targets, phones, recorded.rate_hz, t0_s, static_cast<int>(count));
-      Accumulate(series[1], recorded.MarkersOfChannels(dominance), recorded.reference_markers, first);
-      Accumulate(series[2], recorded.MarkersOfChannels(keyframes), recorded.reference_markers, first);
+      const Eigen::MatrixXd dominance_markers = recorded.MarkersOfChannels(dominance);
+      const Eigen::MatrixXd keyframe_markers = recorded.MarkersOfChannels(keyframes);
+      Accumulate(series[1], dominance_markers, recorded.reference_markers, first);
+      Accumulate(series[2], keyframe_markers, recorded.reference_markers, first);
+      if (upper >= 0 && lower >= 0) {
+        const Eigen::MatrixXd* methods_markers[4] = {&trajectory.markers.positions, &dominance_markers,
+                                                     &keyframe_markers, &recorded.reference_markers};
+        const long firsts[4] = {offset, first, first, 0};
+        AddClosures(closures, phones, methods_markers, firsts, upper, lower, recorded.rate_hz, recorded.start_time_s);
+      }
     }
     ++evaluated;
   }
@@ -363,6 +400,21 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
     std::printf("\n");
   }
   std::printf("lips: markers named *LIP* and the mouth corners\n");
+  if (!closures.minima[0].empty()) {
+    std::printf("\nbilabial closure: over the %zu /p b m/ phones, the smallest LIP_UPPER-LIP_LOWER distance inside "
+                "each (mm)\n",
+                closures.minima[0].size());
+    std::printf("%-16s %10s %10s %14s\n", "method", "median", "mean", "share <= 1 mm");
+    const char* closure_methods[4] = {"codex", "cohen-massaro", "keyframe", "recorded"};
+    for (int k = 0; k < 4; ++k) {
+      const auto& v = closures.minima[k];
+      double sum = 0;
+      int closed = 0;
+      for (double d : v) sum += d, closed += d <= 1.0;
+      std::printf("%-16s %10.2f %10.2f %13.1f%%\n", closure_methods[k], Median(v), sum / v.size(),
+                  100.0 * closed / v.size());
+    }
+  }
   std::printf("total: %.1f s\n", SecondsSince(bench_start));
   std::fflush(stdout);
   if (!args.csv.empty()) {

@@ -229,6 +229,25 @@ TEST_F(CodexCliTest, BenchCodexBeatsBothBaselinesOnARepeatedSentence) {
     EXPECT_LT(all["codex"].first, 0.8 * all[baseline].first) << baseline << "\n" << run.output;
     EXPECT_GT(all["codex"].second, all[baseline].second) << baseline << "\n" << run.output;
   }
+  // The bilabial-closure table: the codex's lips meet in /p b m/ (say holds them closed to the
+  // codex's own closed aperture), the baselines' do not; the recording is the reference.
+  const std::size_t table = run.output.find("bilabial closure: over the ");
+  ASSERT_NE(table, std::string::npos) << run.output;
+  std::map<std::string, double> median;
+  std::istringstream rows_text(run.output.substr(table));
+  for (std::string row; std::getline(rows_text, row);) {
+    std::istringstream cells(row);
+    std::string method;
+    double m = 0;
+    if (cells >> method >> m) median[method] = m;
+  }
+  ASSERT_EQ(median.count("codex") + median.count("cohen-massaro") + median.count("keyframe") + median.count("recorded"),
+            4u)
+      << run.output;
+  EXPECT_LT(median["codex"], 1.2) << run.output;
+  EXPECT_LT(median["recorded"], 1.2) << run.output;
+  EXPECT_GT(median["cohen-massaro"], median["codex"] + 1.0) << run.output;
+  EXPECT_GT(median["keyframe"], median["codex"] + 1.0) << run.output;
 }
 
 TEST_F(CodexCliTest, EverySubcommandHasHelpWithAnExample) {
