@@ -282,11 +282,13 @@ FaceAcousticModel FaceAcousticModel::Train(const std::vector<FaceAcousticUtteran
   }
   if (dropped_frames) *dropped_frames = dropped;
   const Eigen::Index features = options.input_components > 0 ? options.input_components : s;
-  if (total < features + 1) {
+  // Every λ of the grid is > 0, so the ridge solution is unique even with more regression
+  // parameters than frames (a small corpus with a wide context window); cross-validation then
+  // picks a λ large enough for the data there is. Two frames are the least that have a variance.
+  if (total < 2) {
     throw InputError("", "training data",
                      std::to_string(total) + " usable frames (" + std::to_string(dropped) +
-                         " dropped for NaN in the context window or the outputs) for " + std::to_string(features + 1) +
-                         " regression parameters per output");
+                         " dropped for NaN in the context window or the outputs); at least 2 are needed");
   }
 
   // Global means, so the moments are sums of small numbers.

@@ -161,7 +161,25 @@ FaceInputs FaceInputsFromTrack(const corpus::MarkerTrack& source, const std::str
                                                                       : codex::ChannelBasis::kFaceCoefficients;
   channel_options.model = inputs.model;
   channel_options.markers = inputs.markers;
-  const ViaPointChannels channels = ChannelsFromTrack(track, track_name, channel_options);
+  // A list that names exactly the model's face markers, in its order, is read through the model
+  // when the track fits it: registered into the model's fixed frame, the same for every
+  // utterance. Taken by role instead, head motion is removed relative to each track's own first
+  // frame, which leaves a different rigid offset (up to a few mm) in every utterance — as large
+  // as the lip motion, and invisible to a linear map (FaceAcousticsPlantedTest.HeadMotion…).
+  ViaPointChannels channels;
+  bool through_model = false;
+  if (inputs.model != nullptr && inputs.basis == FaceAcousticBasis::kMarkers && !inputs.markers.empty() &&
+      inputs.markers == FaceMarkerNames(*inputs.model)) {
+    ViaPointChannelOptions by_model = channel_options;
+    by_model.markers.clear();
+    try {
+      channels = ChannelsFromTrack(track, track_name, by_model);
+      through_model = channels.marker_names == inputs.markers;
+    } catch (const InputError&) {
+      through_model = false;  // the track does not fit the model: by role, as asked
+    }
+  }
+  if (!through_model) channels = ChannelsFromTrack(track, track_name, channel_options);
   FaceInputs out;
   out.inputs = channels.channels;
   out.names = channels.header.channel_names;
@@ -608,13 +626,17 @@ FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const FaceModel& model) {
   FaceAcousticCorpusOptions options;
   options.inputs.basis = FaceAcousticBasis::kMarkers;
   options.inputs.model = &model;
-  options.inputs.markers = FaceMarkerNames(model);
-  options.model.context_frames = 2;
-  options.model.input_components = 8;
+  options.inputs.markers = FaceMarkerNames(model);  // read through the model (FaceInputsFromTrack)
+  // From the sweep in docs/acoustics.md ("Choosing the defaults"): on the simulated English
+  // corpus the held-out variance explained grows with context up to ±8 frames (±133 ms, which
+  // spans the gestures' 60 ms anticipation and their settling) and falls with every PCA cut
+  // (8 components: 17 %, all 918: 26 %); λ from the grid. All 762 utterances train in about 25 s.
+  options.model.context_frames = 8;
+  options.model.input_components = 0;
   options.split = FaceAcousticSplit::kUtterances;
   options.holdout_fraction = 0.2;
   options.seed = 1;
-  options.max_utterances = 300;
+  options.max_utterances = 0;
   return options;
 }
 

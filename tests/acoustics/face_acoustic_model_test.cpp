@@ -278,12 +278,21 @@ TEST(FaceAcousticModel, BadTrainingDataIsRefused) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("utterance 'u1'"), std::string::npos) << e.what();
   }
-  // 60 frames for 3 · 41 + 1 stacked parameters with 20 frames of context.
+  // 60 frames for 3 · 41 + 1 stacked parameters with 20 frames of context: ridge makes that a
+  // well-posed fit (finite weights), but a single usable frame is refused.
   FaceAcousticOptions options;
   options.context_frames = 20;
+  const FaceAcousticModel wide = FaceAcousticModel::Train(planted.utterances, Names("m", 3), Names("y", 2), options);
+  EXPECT_TRUE(wide.Predict(planted.utterances[0].inputs).allFinite());
+  auto one_frame = planted.utterances;
+  one_frame.resize(1);
+  one_frame[0].inputs.conservativeResize(1, Eigen::NoChange);
+  one_frame[0].outputs.conservativeResize(1, Eigen::NoChange);
+  options = {};
+  options.ridge_grid = {1.0};
   try {
-    FaceAcousticModel::Train(planted.utterances, Names("m", 3), Names("y", 2), options);
-    FAIL() << "too few frames accepted";
+    FaceAcousticModel::Train(one_frame, Names("m", 3), Names("y", 2), options);
+    FAIL() << "one frame accepted";
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("usable frames"), std::string::npos) << e.what();
   }

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <nlohmann/json.hpp>
 
 #include "test_assets.h"
+#include "viaface/corpus/audio.h"
+#include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/error.h"
@@ -108,11 +111,13 @@ TEST_F(FaceAcousticsTest, TrainEvalRoundTripExplainsLogRms) {
   ASSERT_GT(result.heldout.frames, 100);
   // Log RMS follows the mouth opening in the simulated corpus (flite's speech and the
   // gestural model driven by the same phones): a real but partial linear relationship. Measured
-  // 24.6 % here (6 training utterances, 8 components); 37–45 % with 120 utterances of the
-  // default corpus. The bound is well above what an unrelated input gives (≤ 0).
+  // 26.2 % here with the default options (±8 frames, no PCA; 6 training utterances, 780 frames
+  // for 919 parameters per output, which the cross-validated ridge keeps in hand); 46 % with
+  // the 610 training utterances of the default corpus (docs/acoustics.md). The bound leaves 8
+  // points of margin and is well above what an unrelated input gives (≤ 0).
   const auto& names = result.heldout.names;
   const auto log_rms = std::find(names.begin(), names.end(), "log_rms") - names.begin();
-  EXPECT_GT(result.heldout.percent(log_rms), 15.0) << result.heldout.percent.transpose();
+  EXPECT_GT(result.heldout.percent(log_rms), 18.0) << result.heldout.percent.transpose();
 
   // The split is recorded and the saved model evaluates to the same figures.
   const nlohmann::json meta = nlohmann::json::parse(result.model.metadata_json);
@@ -135,6 +140,122 @@ TEST_F(FaceAcousticsTest, TrainEvalRoundTripExplainsLogRms) {
   EXPECT_EQ(TrainFaceAcoustics(corpus, again).heldout_ids, result.heldout_ids);
   again.seed = 2;
   EXPECT_NE(TrainFaceAcoustics(corpus, again).heldout_ids, result.heldout_ids);
+}
+
+// Planted answers for the alignment of markers and audio analysis. A clean simulated corpus (no
+// noise, no dropouts; head motion on or off) whose audio is rewritten as a two-tone carrier with
+// log amplitude = −3 + 0.1 · lip opening (mm, LIP_UPPER–LIP_LOWER distance, which rigid head
+// motion leaves unchanged), the opening interpolated between marker samples at their times
+// start_time_s + f / rate. Analysis frame f must then measure the amplitude of marker sample f.
+class FaceAcousticsPlantedTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(testing::ScratchDir("face-acoustics-planted"));
+    SimulationOptions options;
+    options.seed = 7;
+    options.write_csv = false;
+    options.noise_mm = 0;
+    options.dropouts_per_minute = 0;
+    SimulateCorpus(Model(), Script(), Dir() / "head", options);
+    options.head_rotation_deg = 0;
+    options.head_translation_mm = 0;
+    SimulateCorpus(Model(), Script(), Dir() / "still", options);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*dir_);
+    delete dir_;
+  }
+  static fs::path Dir() { return *dir_; }
+
+  // A copy of corpus `from` whose marker tracks start at start_time_s and whose audio is the
+  // planted function of the lip opening, sampled `shift_frames` marker frames late (0: aligned).
+  static corpus::Corpus Planted(const std::string& from, const std::string& name, double start_time_s,
+                                double shift_frames = 0) {
+    const fs::path copy = Dir() / name;
+    fs::remove_all(copy);
+    fs::copy(Dir() / from, copy, fs::copy_options::recursive);
+    const corpus::Corpus c = corpus::LoadCorpus(copy);
+    for (int i = 0; i < c.utterance_count(); ++i) {
+      corpus::MarkerTrack track = *c.LoadUtterance(i).markers;
+      track.start_time_s = start_time_s;
+      corpus::WriteC3d(*c.MarkersPath(i), track);
+      const int upper = track.IndexOf("LIP_UPPER"), lower = track.IndexOf("LIP_LOWER");
+      const int frames = track.frame_count();
+      std::vector<double> opening(frames);
+      for (int f = 0; f < frames; ++f) opening[f] = (track.Position(f, upper) - track.Position(f, lower)).norm();
+      corpus::Audio audio;
+      audio.rate_hz = 16000;
+      audio.samples.resize(static_cast<std::size_t>((start_time_s + frames / track.rate_hz + 0.2) * audio.rate_hz));
+      for (std::size_t n = 0; n < audio.samples.size(); ++n) {
+        const double t = static_cast<double>(n) / audio.rate_hz;
+        const double x = std::clamp((t - start_time_s) * track.rate_hz - shift_frames, 0.0, frames - 1.0);
+        const int a = static_cast<int>(x), b = std::min(a + 1, frames - 1);
+        const double mm = opening[a] + (x - a) * (opening[b] - opening[a]);
+        const double amplitude = std::exp(-3.0 + 0.1 * mm);
+        audio.samples[n] = static_cast<float>(
+            amplitude * (std::sin(2 * std::numbers::pi * 440 * t) + 0.5 * std::sin(2 * std::numbers::pi * 1234 * t)));
+      }
+      corpus::WriteWav(*c.AudioPath(i), audio);
+    }
+    return corpus::LoadCorpus(copy);
+  }
+  static double HeldOutLogRms(const corpus::Corpus& corpus, int context_frames) {
+    FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
+    options.max_utterances = 0;
+    options.holdout_fraction = 0.25;
+    options.model.folds = 3;
+    options.model.context_frames = context_frames;
+    options.model.input_components = 0;
+    // One small λ, no cross-validation: the planted LSPs (of a two-tone carrier) are noise, and
+    // the CV error averages over every output, so it would pick λ for them, not for log RMS.
+    options.model.ridge_grid = {1e-4};
+    const auto result = TrainFaceAcoustics(corpus, options);
+    const auto& names = result.heldout.names;
+    return result.heldout.percent(std::find(names.begin(), names.end(), "log_rms") - names.begin());
+  }
+  static fs::path* dir_;
+};
+fs::path* FaceAcousticsPlantedTest::dir_ = nullptr;
+
+TEST_F(FaceAcousticsPlantedTest, LogRmsOfLipOpeningIsRecoveredWhateverTheStartTime) {
+  // Without context only an aligned frame can see the amplitude's cause. The lip opening is a
+  // norm, not linear in the coordinates, so not quite 100 % (measured 98.8 and 98.9 %).
+  for (double start : {0.0, 0.25}) {
+    const corpus::Corpus c = Planted("head", "aligned-" + std::to_string(start), start);
+    const auto u = LoadFaceAcousticUtterance(c, 0, DefaultFaceAcousticOptions(Model()));
+    EXPECT_NEAR(u.start_time_s, start, 1e-9);
+    const double ve = HeldOutLogRms(c, 0);
+    EXPECT_GT(ve, 97.0) << "start " << start;
+  }
+  // The same audio two frames late (33 ms) loses much of it at context 0: the figure above is
+  // a test of the alignment, not of the smoothness of the lips alone (measured 80.2 %).
+  const double late = HeldOutLogRms(Planted("head", "late", 0.25, 2.0), 0);
+  EXPECT_LT(late, 92.0);
+  // Context frames bring the late case back (the model can look 2 frames back).
+  EXPECT_GT(HeldOutLogRms(Planted("head", "late2", 0.25, 2.0), 2), 97.0);
+}
+
+
+TEST_F(FaceAcousticsPlantedTest, HeadMotionIsRemovedFromTheInputs) {
+  // Same seed, same gestures; one corpus with rigid head motion, one without (no noise in
+  // either): after registration into the face model's frame the inputs agree (measured: to
+  // rounding). Registered by role to each track's first frame instead (the default options' list
+  // of markers did that before), the error was 0.6–2.3 mm RMS, as large as the motion itself.
+  const corpus::Corpus head = corpus::LoadCorpus(Dir() / "head"), still = corpus::LoadCorpus(Dir() / "still");
+  const FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
+  for (int i = 0; i < head.utterance_count(); ++i) {
+    const auto a = LoadFaceAcousticUtterance(head, i, options), b = LoadFaceAcousticUtterance(still, i, options);
+    ASSERT_EQ(a.data.inputs.rows(), b.data.inputs.rows());
+    const Eigen::MatrixXd centred = b.data.inputs.rowwise() - b.data.inputs.colwise().mean();
+    const double motion = std::sqrt(centred.array().square().mean());
+    const double error = std::sqrt((a.data.inputs - b.data.inputs).array().square().mean());
+    EXPECT_LT(error, 0.01 * motion) << "utterance " << i << ": " << error << " mm against " << motion << " mm";
+    // The raw tracks do differ by the head motion (so the check above is not vacuous).
+    const auto ra = *head.LoadUtterance(i).markers, rb = *still.LoadUtterance(i).markers;
+    EXPECT_GT(std::sqrt((ra.positions - rb.positions).array().square().mean()), 0.3);
+    // The analysis frames are the marker frames, at the marker rate and start.
+    EXPECT_EQ(a.data.outputs.rows(), a.data.inputs.rows());
+  }
 }
 
 TEST_F(FaceAcousticsTest, GapsAreDroppedWithACount) {

@@ -46,7 +46,8 @@ class FaceAcousticModel {
  public:
   /// Frames with any NaN in their context window, or in their outputs, are dropped (counted in
   /// *dropped_frames and in the summary). Throws InputError(name, …) for no utterances,
-  /// mismatched sizes, bad options, fewer usable frames than regression parameters.
+  /// mismatched sizes, bad options, fewer than 2 usable frames. More regression parameters than
+  /// frames is allowed: every λ is > 0, so the ridge solution is unique.
   static FaceAcousticModel Train(const std::vector<FaceAcousticUtterance>& utterances,
                                  const std::vector<std::string>& input_names,
                                  const std::vector<std::string>& output_names, const FaceAcousticOptions& options = {},

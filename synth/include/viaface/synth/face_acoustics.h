@@ -24,7 +24,7 @@
 namespace viaface::synth {
 
 /// Bumped whenever a model trained from the same corpus and options changes (cache key).
-inline constexpr const char* kFaceAcousticsBuilderVersion = "1";
+inline constexpr const char* kFaceAcousticsBuilderVersion = "2";
 
 /// Which face inputs the model reads.
 enum class FaceAcousticBasis {
@@ -42,7 +42,9 @@ struct FaceAcousticInputs {
   /// head motion is removed by marker role and the track's own face markers are kept (MOCHA).
   const FaceModel* model = nullptr;
   /// Marker basis: the face markers to use, in this order (empty: every face marker), e.g.
-  /// {"UL", "LL", "LI"} for the lip and jaw coils of MOCHA-TIMIT.
+  /// {"UL", "LL", "LI"} for the lip and jaw coils of MOCHA-TIMIT. With a model, a list that is
+  /// exactly FaceMarkerNames(model) is read through the model like the empty list (when the
+  /// track fits it), so the head frame is the model's, not each track's first frame.
   std::vector<std::string> markers;
 };
 
@@ -191,9 +193,11 @@ struct DefaultAcousticModel {
   std::filesystem::path path;  // cache file, e.g. …/acoustics/default-en-<key>.acm
   bool generated = false;
 };
-/// The options of the default models: marker basis of `model` (FaceMarkerInputNames order),
-/// 2 context frames, 8 components (the paper: 4–8 suffice), utterance split with seed 1 and 0.2
-/// held out, at most 300 utterances (under a minute on one core).
+/// The options of the default models: marker basis of `model` (FaceMarkerInputNames order, read
+/// through the model so every utterance is in the model's head frame), ±8 context frames, no PCA
+/// (every stacked input; ridge regularises), utterance split with seed 1 and 0.2 held out, every
+/// utterance of the corpus (about 25 s on one core for the 762 English ones). Chosen by the
+/// sweep in docs/acoustics.md.
 FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const FaceModel& model);
 
 /// The default model of a language ("en" | "ja"; UsageError otherwise) for this face model:
