@@ -18,16 +18,20 @@
 #include "viaface/acoustics/speech_analysis.h"
 #include "viaface/acoustics/speech_recogniser.h"
 #include "viaface/acoustics/speech_synthesis.h"
+#include "viaface/codex/codex_file.h"
 #include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/corpus_stats.h"
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
+#include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/flite_speech.h"
+#include "viaface/synth/front_end.h"
 #include "viaface/synth/gestural_model.h"
+#include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
@@ -306,45 +310,64 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
     if (sentences.empty()) throw InputError(args.sentences, "", "no sentences (one a line, # comments)");
   }
   const std::optional<synth::FaceModel> face = LoadFace(args.face);
-  if (!face) throw UsageError("intelligibility needs a face model (--face): face motion comes from its gestural model");
+  if (!face) throw UsageError("intelligibility needs a face model (--face): the face motion is retargeted onto it");
+  StageProgress stages{global.quiet, {}};
+  auto stage_progress = [&stages](const std::string& s, int d, int t) { stages(s, d, t); };
   std::filesystem::path model_path = args.model;
-  if (args.model == "default") {
-    StageProgress progress{global.quiet, {}};
-    model_path = synth::EnsureDefaultAcousticModel(*face, "en", [&progress](const std::string& s, int d, int t) {
-                   progress(s, d, t);
-                 }).path;
-  }
+  if (args.model == "default") model_path = synth::EnsureDefaultAcousticModel(*face, "en", stage_progress).path;
   const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(model_path);
   const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, &*face);
+  // The face motion `say --audio face` makes: the default English codex (the built-in face's,
+  // as say uses whatever face it renders), flite's phones mapped onto the codex's phones.
+  const synth::FaceModel builtin = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+  const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, "en", stage_progress);
+  const codex::Codex codex = codex::ReadCodexFile(made.path);
+  const synth::PhoneMapping mapping = synth::CheckPhoneMapping(codex, made.path.string(), synth::Language::kEnglish);
   if (!args.keep.empty()) std::filesystem::create_directories(args.keep);
 
   acoustics::SpeechRecogniser recogniser;
   const synth::GestureTable table = synth::DefaultGestureTable();
-  acoustics::WordErrors totals[3];
-  const char* kinds[3] = {"tts", "resynth", "face"};
+  constexpr int kKinds = 4;
+  acoustics::WordErrors totals[kKinds];
+  const char* kinds[kKinds] = {"tts", "resynth", "face", "face_gestural"};
   std::vector<std::string> csv_rows;
   Progress progress("intelligibility", global.quiet);
-  for (std::size_t s = 0; s < sentences.size(); ++s) {
-    progress.Update(static_cast<long>(s), static_cast<long>(sentences.size()));
-    const std::string& text = sentences[s];
-    const synth::Speech speech = synth::SpeakWithFlite(text);
-    corpus::Audio audio[3];
-    audio[0] = speech.audio;
-    audio[1] = Resynthesise(speech.audio, "sentence " + std::to_string(s + 1), options.analysis);
-    // Face motion: the gestural model on flite's phones (the simulator's own motion, without
-    // head motion or noise), registered like the corpus, then speech from it alone.
-    const corpus::MarkerTrack track = synth::AnimateGestures(*face, table, speech.phones);
-    const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, "sentence " + std::to_string(s + 1), options.inputs,
-                                                                options.frame_rate_hz);
+  // Speech from face markers alone through the model, voicing and F0 from flite's phones.
+  auto speech_from_track = [&](const corpus::MarkerTrack& track, const synth::Speech& speech, const std::string& name) {
+    const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, name, options.inputs, options.frame_rate_hz);
     synth::CheckModelInputs(model, inputs.names, model_path.string(), inputs.face_fingerprint);
     synth::ExcitationOptions eo;
     eo.contour = synth::ContourOptionsOfModel(model);
     const int frames = static_cast<int>(inputs.inputs.rows());
+    std::vector<synth::PhoneSegment> phones = speech.phones, words = speech.words;
+    for (auto* segments : {&phones, &words})  // onto the track's clock
+      for (auto& p : *segments) {
+        p.start_s -= inputs.start_time_s;
+        p.end_s -= inputs.start_time_s;
+      }
     const acoustics::ExcitationTrack excitation =
-        synth::ExcitationFromPhones(speech.phones, "en", speech.words, frames, inputs.frame_rate_hz, eo);
-    audio[2] = synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, speech.audio.rate_hz);
+        synth::ExcitationFromPhones(phones, "en", words, frames, inputs.frame_rate_hz, eo);
+    return synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, speech.audio.rate_hz);
+  };
+  for (std::size_t s = 0; s < sentences.size(); ++s) {
+    progress.Update(static_cast<long>(s), static_cast<long>(sentences.size()));
+    const std::string& text = sentences[s];
+    const std::string name = "sentence " + std::to_string(s + 1);
+    const synth::Speech speech = synth::SpeakWithFlite(text);
+    corpus::Audio audio[kKinds];
+    audio[0] = speech.audio;
+    audio[1] = Resynthesise(speech.audio, name, options.analysis);
+    // Face motion as `say` makes it: unit selection over the codex, minimum-jerk spline,
+    // bilabial closures, retargeted onto the face, at say's 60 frames per second.
+    std::vector<codex::TargetPhone> targets;
+    for (const auto& ph : speech.phones) targets.push_back({mapping.Map(ph.phone), ph.start_s, ph.end_s});
+    const synth::PhoneTrajectory trajectory = synth::SynthesiseTrajectory(codex, targets, 60.0, {}, &*face);
+    audio[2] = speech_from_track(trajectory.markers, speech, name);
+    // The gestural model's motion on the same phones (the simulator's own, without head motion
+    // or noise): what the model was trained on, so the gap to row 3 is the codex's share.
+    audio[3] = speech_from_track(synth::AnimateGestures(*face, table, speech.phones), speech, name);
     const std::vector<std::string> reference = acoustics::NormaliseWords(text);
-    for (int k = 0; k < 3; ++k) {
+    for (int k = 0; k < kKinds; ++k) {
       const std::vector<std::string> words = recogniser.Recognise(audio[k], kinds[k]);
       const acoustics::WordErrors e = acoustics::AlignWords(reference, words);
       totals[k].substitutions += e.substitutions;
@@ -361,11 +384,12 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   progress.Done();
   std::printf("PocketSphinx word accuracy on %zu sentences (%d words; en-us model, its trigram LM):\n",
               sentences.size(), totals[0].reference_words);
-  const char* names[3] = {"flite TTS", "resynthesised (analysis-synthesis ceiling)", "synthesised from face motion"};
-  for (int k = 0; k < 3; ++k)
-    std::printf("  %-44s %6.1f %%  (S %d, D %d, I %d)\n", names[k], 100 * totals[k].accuracy(), totals[k].substitutions,
+  const char* names[kKinds] = {"flite TTS", "resynthesised (analysis-synthesis ceiling)",
+                               "from face motion (codex, as say --audio face)", "from face motion (gestural model)"};
+  for (int k = 0; k < kKinds; ++k)
+    std::printf("  %-46s %6.1f %%  (S %d, D %d, I %d)\n", names[k], 100 * totals[k].accuracy(), totals[k].substitutions,
                 totals[k].deletions, totals[k].insertions);
-  std::printf("model %s; %.1f s\n", model_path.c_str(), SecondsSince(start));
+  std::printf("model %s; codex %s; %.1f s\n", model_path.c_str(), made.path.c_str(), SecondsSince(start));
   if (!args.csv.empty()) {
     CheckOutputFolder(args.csv);
     corpus::AtomicOutputFile out(args.csv);
@@ -470,16 +494,18 @@ void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global) {
   auto intel = std::make_shared<IntelligibilityArgs>();
   auto* i = ac->add_subcommand(
       "intelligibility",
-      "The intelligibility proxy: PocketSphinx word accuracy on sentences spoken three ways - flite TTS,\n"
-      "resynthesised from that audio's own analysis (the ceiling), and synthesised from face motion (the\n"
-      "gestural model's markers for flite's phones through the model, voicing and F0 from the phones).\n"
+      "The intelligibility proxy: PocketSphinx word accuracy on sentences spoken four ways - flite TTS,\n"
+      "resynthesised from that audio's own analysis (the ceiling), synthesised from face motion as\n"
+      "`say --audio face` makes it (flite's phones through the default English codex, retargeted onto the\n"
+      "face, then the model; voicing and F0 from the phones), and the same from the gestural model's motion\n"
+      "(the simulator's own, which the default model was trained on).\n"
       "Default sentences: 20 Harvard sentences (lists 10-11) not in the corpus scripts.\n"
       "Example: viaface acoustics intelligibility --model default --csv intelligibility.csv");
   i->add_option("--sentences", intel->sentences, "Text file, one sentence a line");
   i->add_option("--model", intel->model, "The .acm file, or default (the cached default English model)")->capture_default_str();
-  i->add_option("--face", intel->face, "Face model of the gestural motion and of the model")->capture_default_str();
+  i->add_option("--face", intel->face, "Face model the motion is retargeted onto and the model reads")->capture_default_str();
   i->add_option("--csv", intel->csv, "Per sentence and kind: accuracy and recognised words");
-  i->add_option("--keep", intel->keep, "Folder to write every audio to (s1_tts.wav, s1_resynth.wav, s1_face.wav, …)");
+  i->add_option("--keep", intel->keep, "Folder to write every audio to (s1_tts.wav, s1_resynth.wav, s1_face.wav, s1_face_gestural.wav, …)");
   i->callback([intel, &global] { RunIntelligibility(*intel, global); });
 }
 

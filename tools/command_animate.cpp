@@ -1,6 +1,7 @@
 // viaface animate: measured marker trajectories (+ the recording's audio) → movie or still.
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -8,8 +9,11 @@
 #include "progress.h"
 #include "viaface/corpus/error.h"
 #include "viaface/codex/viapoint_stream.h"
+#include "viaface/corpus/corpus_stats.h"
+#include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/synth/animate.h"
+#include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/face_catalog.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -43,6 +47,7 @@ namespace {
 struct AnimateArgs {
   std::string markers, viapoints, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
   std::string background = "#7a808a";
+  std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
   int samples = 0, crf = 20;  // samples 0: 4 for a still, 1 for a movie
@@ -71,9 +76,17 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   // A via-point stream carries no audio of its own, so a silent movie needs no --no-audio.
   if (args.audio.empty() && !args.no_audio && !from_viapoints)
     throw UsageError("animate needs --audio FILE (or --no-audio for a silent movie)");
+  // `--audio face`: speech synthesised from the markers alone (a file named face: ./face).
+  const bool face_audio = args.audio == "face" && !args.no_audio;
+  if (face_audio && from_viapoints)
+    throw UsageError("--audio face needs --markers: the face-to-acoustics model reads marker tracks, not via-point "
+                     "streams (decode one with `viaface viapoint decode F.vpt -o F.csv` and animate that)");
+  if (!face_audio && !args.acoustic_model.empty()) throw UsageError("--acoustic-model goes with --audio face");
+  if (!face_audio && !args.labels.empty()) throw UsageError("--labels goes with --audio face");
 
   std::optional<synth::FaceModel> loaded;
   std::optional<synth::FaceDrive> prepared;
+  std::optional<corpus::MarkerTrack> track;
   if (from_viapoints) {
     // Decoded motion: head fixed (the stream codes the face only). A coefficient stream is
     // rendered with its own face model unless --face names one (checked by fingerprint).
@@ -86,9 +99,9 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   } else {
     corpus::MarkerFileOptions read;
     read.head_markers = args.head_markers;
-    const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers, read);
+    track = corpus::ReadMarkerFile(args.markers, read);
     loaded = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
-    prepared = synth::PrepareFaceDrive(track, *loaded, options, args.markers);
+    prepared = synth::PrepareFaceDrive(*track, *loaded, options, args.markers);
   }
   const synth::FaceModel& model = *loaded;
   const synth::FaceDrive& drive = *prepared;
@@ -98,11 +111,45 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     if (!global.quiet) std::fprintf(stderr, "viaface: wrote %s (frame at %.3f s)\n", args.output.c_str(), args.still_s);
     return;
   }
+  // Face-driven speech is made before any frame, so a bad model fails before rendering starts.
+  std::optional<synth::TrackSpeech> speech;
+  std::string acoustic_model_name;
+  if (face_audio) {
+    std::filesystem::path model_path = args.acoustic_model;
+    if (model_path.empty()) {
+      // The default English model of this very face (trained and cached on first use).
+      std::map<std::string, std::unique_ptr<Progress>> bars;
+      model_path = synth::EnsureDefaultAcousticModel(model, "en", [&](const std::string& stage, int done, int total) {
+                     auto& bar = bars[stage];
+                     if (!bar) bar = std::make_unique<Progress>(stage, global.quiet);
+                     bar->Update(done, total);
+                     if (done >= total) bar->Done();
+                   }).path;
+    }
+    acoustic_model_name = model_path.string();
+    const acoustics::FaceAcousticModel acoustic_model = acoustics::FaceAcousticModel::Load(model_path);
+    std::vector<synth::PhoneSegment> phones, words;
+    if (!args.labels.empty()) {
+      const corpus::Labels labels = corpus::ReadLabels(args.labels);
+      const corpus::LabelTier* phone_tier = corpus::FindPhoneTier(labels);
+      if (phone_tier == nullptr || phone_tier->labels.empty()) throw InputError(args.labels, "", "no phone tier");
+      for (const auto& l : phone_tier->labels) phones.push_back({l.text, l.start_s, l.end_s});
+      if (const corpus::LabelTier* word_tier = corpus::FindWordTier(labels))
+        for (const auto& l : word_tier->labels) words.push_back({l.text, l.start_s, l.end_s});
+    }
+    speech = synth::SpeechFromTrack(acoustic_model, acoustic_model_name, *track, args.markers, model, phones, words);
+  }
+
   Progress progress("animate", global.quiet);
   options.progress = [&](int done, int total) { progress.Update(done, total); };
-  std::optional<std::filesystem::path> audio;
-  if (!args.no_audio && !args.audio.empty()) audio = args.audio;
-  const auto summary = synth::AnimateToMovie(model, drive, audio, args.output, options);
+  synth::AnimateSummary summary;
+  if (speech) {
+    summary = synth::AnimateToMovie(model, drive, speech->audio, "speech from " + args.markers, args.output, options);
+  } else {
+    std::optional<std::filesystem::path> audio;
+    if (!args.no_audio && !args.audio.empty()) audio = args.audio;
+    summary = synth::AnimateToMovie(model, drive, audio, args.output, options);
+  }
   progress.Done();
   if (!global.quiet) {
     std::fprintf(stderr, "viaface: wrote %s: %d frames, %.3f s at %g fps, face '%s'", args.output.c_str(),
@@ -111,6 +158,10 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     if (summary.audio_adjust_s < 0) std::fprintf(stderr, ", audio trimmed by %.3f s", -summary.audio_adjust_s);
     if (summary.frames_without_markers)
       std::fprintf(stderr, ", %d frames without any face marker held the previous shape", summary.frames_without_markers);
+    if (speech)
+      std::fprintf(stderr, ", speech from the face (%s; %s)", acoustic_model_name.c_str(),
+                   speech->voicing_from_labels ? "voicing and F0 from the labels"
+                                               : "voiced where the predicted log RMS is within 20 dB of its 95th percentile");
     std::fprintf(stderr, "\n");
   }
 }
@@ -123,13 +174,26 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                                  "Drive the face from measured marker trajectories and mux the recording's audio.\n"
                                  "Example: viaface animate --markers take1.csv --audio take1.wav -o take1.mp4\n"
                                  "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png\n"
-                                 "         viaface animate --viapoints take1.vpt --audio take1.wav -o decoded.mp4");
+                                 "         viaface animate --viapoints take1.vpt --audio take1.wav -o decoded.mp4\n"
+                                 "Speech from the markers alone (the face-to-acoustics model; default: the cached English\n"
+                                 "model of the face, trained on first use):\n"
+                                 "         viaface animate --markers take1.csv --audio face -o take1-face.mp4\n"
+                                 "         viaface animate --markers take1.csv --audio face --acoustic-model en.acm "
+                                 "--labels take1.TextGrid -o take1-face.mp4");
   cmd->add_option("--markers", args->markers,
                   "Marker file: viaface CSV/TSV (time_s, then NAME.x,NAME.y,NAME.z in mm), C3D, Qualisys TSV");
   cmd->add_option("--viapoints", args->viapoints,
                   "Instead of --markers: a .vpt via-point stream, decoded and rendered with the head fixed "
                   "(audio optional)");
-  cmd->add_option("--audio", args->audio, "The recording's audio (WAV, FLAC, ...)");
+  cmd->add_option("--audio", args->audio,
+                  "The recording's audio (WAV, FLAC, ...), or face: speech synthesised from the markers alone (with "
+                  "--markers; a file named face: ./face)");
+  cmd->add_option("--acoustic-model", args->acoustic_model,
+                  "With --audio face: the face-to-acoustics model (.acm; default: the cached default English model "
+                  "of the face)");
+  cmd->add_option("--labels", args->labels,
+                  "With --audio face: phone (and word) labels on the markers' clock (TextGrid, .lab, .json) for "
+                  "voicing and F0; without them, voiced where the predicted loudness is high");
   cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");
   auto* face = cmd->add_option("--face", args->face,
                                "Face: auto, builtin, ict, makehuman, or a .vfm model file (with --viapoints and a "

@@ -38,6 +38,9 @@ constexpr std::array kClasses = std::to_array<PhoneClass>({
     {"aa", "open"},             {"ae", "open"},           {"ah", "open"},          {"ay", "open"},
     {"aw", "open"},             {"a", "open"},            {"a:", "open"},
     {"eh", "mid"},              {"ey", "mid"},            {"e", "mid"},            {"e:", "mid"},
+    // Schwa (ARPAbet "ax"): a mid central vowel, the jaw half open and the lips neutral, so it
+    // looks like eh rather than the wide-open ah.
+    {"ax", "mid"},
     {"iy", "close"},            {"ih", "close"},          {"i", "close"},          {"i:", "close"},
     {"uw", "round-vowel"},      {"uh", "round-vowel"},    {"ow", "round-vowel"},   {"oy", "round-vowel"},
     {"ao", "round-vowel"},      {"o", "round-vowel"},     {"o:", "round-vowel"},   {"u", "round-vowel"},

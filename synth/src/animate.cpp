@@ -12,6 +12,7 @@
 #include "viaface/corpus/track_resampling.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/png_io.h"
+#include "viaface/synth/face_acoustics.h"
 
 namespace viaface::synth {
 namespace {
@@ -235,6 +236,58 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, co
     writer.AddAudio(audio.samples.data() + audio_written, audio.samples.size() - audio_written);
   writer.Finish();
   return summary;
+}
+
+TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
+                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel& face,
+                            const std::vector<PhoneSegment>& phones, const std::vector<PhoneSegment>& words,
+                            int output_rate_hz) {
+  const FaceAcousticCorpusOptions options = CorpusOptionsOfModel(acoustic_model, &face);
+  FaceInputs inputs;
+  try {
+    inputs = FaceInputsFromTrack(track, track_name, options.inputs, options.frame_rate_hz);
+  } catch (const InputError&) {
+    // A model of another marker set fails in the track's marker lookup, which names only the
+    // track; say it in the model's terms, with both sets, when that is the cause.
+    if (options.inputs.basis == FaceAcousticBasis::kMarkers) {
+      std::vector<std::string> offered;
+      for (const auto& marker : track.markers)
+        if (marker.role == corpus::MarkerRole::kFace)
+          for (const char* axis : {".x", ".y", ".z"}) offered.push_back(marker.name + axis);
+      const std::set<std::string> have(offered.begin(), offered.end());
+      for (const auto& name : acoustic_model.input_names())
+        if (!have.count(name)) CheckModelInputs(acoustic_model, offered, model_name);
+    }
+    throw;
+  }
+  CheckModelInputs(acoustic_model, inputs.names, model_name, inputs.face_fingerprint);
+
+  TrackSpeech out;
+  out.frames = static_cast<int>(inputs.inputs.rows());
+  out.frame_rate_hz = inputs.frame_rate_hz;
+  acoustics::ExcitationTrack excitation;
+  if (!phones.empty()) {
+    // Labels are on the track's clock; the inputs start at its first frame.
+    auto shifted = [&](const std::vector<PhoneSegment>& segments) {
+      std::vector<PhoneSegment> result = segments;
+      for (auto& s : result) {
+        s.start_s -= inputs.start_time_s;
+        s.end_s -= inputs.start_time_s;
+      }
+      return result;
+    };
+    ExcitationOptions excitation_options;
+    excitation_options.contour = ContourOptionsOfModel(acoustic_model);
+    excitation = ExcitationFromPhones(shifted(phones), LanguageOfModel(acoustic_model), shifted(words), out.frames,
+                                      inputs.frame_rate_hz, excitation_options);
+    out.voicing_from_labels = true;
+  } else {
+    const Eigen::MatrixXd predicted = acoustic_model.Predict(inputs.inputs);
+    excitation = ExcitationFromLogRms(predicted.col(predicted.cols() - 1), inputs.frame_rate_hz,
+                                      ContourOptionsOfModel(acoustic_model));
+  }
+  out.audio = SpeechFromFaceMarkers(acoustic_model, inputs.inputs, inputs.frame_rate_hz, excitation, output_rate_hz);
+  return out;
 }
 
 void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s, const std::filesystem::path& output,

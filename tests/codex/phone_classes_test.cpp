@@ -22,7 +22,7 @@ TEST(PhoneClassesTest, EveryFliteAndJapanesePhoneHasItsDocumentedClass) {
       {"rounded", {"w", "r", "er"}},
       {"dorsal", {"k", "g", "ng", "y", "hh", "h", "ky", "gy", "hy", "ny", "ry", "N", "Q"}},
       {"open", {"aa", "ae", "ah", "ay", "aw", "a", "a:"}},
-      {"mid", {"eh", "ey", "e", "e:"}},
+      {"mid", {"eh", "ey", "ax", "e", "e:"}},
       {"close", {"iy", "ih", "i", "i:"}},
       {"round-vowel", {"uw", "uh", "ow", "oy", "ao", "o", "o:", "u", "u:"}},
   };
@@ -70,9 +70,19 @@ TEST(PhoneClassesTest, TheRhoticDependsOnTheLanguage) {
 }
 
 TEST(PhoneClassesTest, AnUnlistedPhoneIsItsOwnClass) {
-  EXPECT_EQ(VisemeClass("ax"), "ax");
-  EXPECT_EQ(VisemeClass("AX0"), "ax");
-  EXPECT_NE(VisemeClass("ax"), VisemeClass("ix"));
+  EXPECT_EQ(VisemeClass("ix"), "ix");
+  EXPECT_EQ(VisemeClass("IX0"), "ix");
+  EXPECT_NE(VisemeClass("ix"), VisemeClass("ux"));
+}
+
+// Schwa (ARPAbet "ax") was once a class of its own, so a codex without it had no same-class
+// stand-in. It is a mid central vowel: with eh, not with the wide-open ah.
+TEST(PhoneClassesTest, SchwaIsAMidVowelWithStressAndCaseIgnored) {
+  EXPECT_EQ(VisemeClass("ax"), "mid");
+  EXPECT_EQ(VisemeClass("AX0"), "mid");
+  EXPECT_EQ(VisemeClass("ax", "en"), VisemeClass("eh", "en"));
+  EXPECT_NE(VisemeClass("ax"), VisemeClass("ah"));
+  EXPECT_FALSE(IsSilencePhone("ax"));
 }
 
 TEST(PhoneClassesTest, SilencePhonesAreThePausesAndTheEdge) {

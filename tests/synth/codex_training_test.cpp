@@ -6,12 +6,11 @@
 #include <cmath>
 #include <set>
 
-#include "test_assets.h"
+#include "small_corpus.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
-#include "viaface/synth/builtin_head.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -20,10 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
-  return model;
-}
+const FaceModel& Model() { return testing::BuiltinFace(); }
 
 SimulationScript Script() {
   return {{{"en_a", "en", "Bob bought a big bag of bagels."},
@@ -38,18 +34,11 @@ constexpr unsigned long long kSeed = 11;
 class CodexTrainingTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::ScratchDir("codex-training"));
-    SimulationOptions options;
-    options.seed = kSeed;
-    options.write_csv = false;
-    SimulateCorpus(Model(), Script(), Dir() / "corpus", options);
+    corpus_ = new testing::SmallCorpus("codex-training", Script(), testing::SmallCorpusOptions(kSeed));
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static corpus::Corpus Corpus() { return corpus::LoadCorpus(Dir() / "corpus"); }
+  static void TearDownTestSuite() { delete corpus_; }
+  static fs::path Dir() { return corpus_->Dir(); }
+  static corpus::Corpus Corpus() { return corpus_->Load(); }
   static CodexTrainingOptions Options() {
     CodexTrainingOptions options = DefaultCodexTrainingOptions(Model());
     options.build.threads = 2;
@@ -62,9 +51,9 @@ class CodexTrainingTest : public ::testing::Test {
       out.push_back(corpus::ReadLabels(*corpus.LabelsPath(i)).Find(corpus::kPhoneTierName)->labels);
     return out;
   }
-  static fs::path* dir_;
+  static testing::SmallCorpus* corpus_;
 };
-fs::path* CodexTrainingTest::dir_ = nullptr;
+testing::SmallCorpus* CodexTrainingTest::corpus_ = nullptr;
 
 TEST_F(CodexTrainingTest, TrainingUtteranceHoldsTheModelsCoefficientsAndThePhoneTier) {
   const auto corpus = Corpus();

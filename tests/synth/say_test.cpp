@@ -7,7 +7,7 @@
 #include <set>
 #include <sstream>
 
-#include "test_assets.h"
+#include "small_corpus.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/audio.h"
@@ -28,10 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
-  return model;
-}
+const FaceModel& Model() { return testing::BuiltinFace(); }
 
 // Sentences rich in bilabials and open vowels, and covering every viseme class of flite's
 // inventory, so the phone-mapping check passes for English text.
@@ -48,26 +45,21 @@ SimulationScript Script() {
 class SayTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::ScratchDir("say"));
-    SimulationOptions options;
-    options.seed = 5;
-    options.write_csv = false;
-    SimulateCorpus(Model(), Script(), *dir_ / "corpus", options);
+    corpus_ = new testing::SmallCorpus("say", Script(), testing::SmallCorpusOptions(5));
     CodexTrainingOptions training = DefaultCodexTrainingOptions(Model());
     training.build.threads = 2;
-    codex_ = new codex::Codex(BuildCodexFromCorpus(corpus::LoadCorpus(*dir_ / "corpus"), training));
+    codex_ = new codex::Codex(BuildCodexFromCorpus(corpus_->Load(), training));
   }
   static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
+    delete corpus_;
     delete codex_;
   }
   static const codex::Codex& Codex() { return *codex_; }
-  static fs::path Dir() { return *dir_; }
-  static fs::path* dir_;
+  static fs::path Dir() { return corpus_->Dir(); }
+  static testing::SmallCorpus* corpus_;
   static codex::Codex* codex_;
 };
-fs::path* SayTest::dir_ = nullptr;
+testing::SmallCorpus* SayTest::corpus_ = nullptr;
 codex::Codex* SayTest::codex_ = nullptr;
 
 // Phones with durations (s), laid end to end from `start`.

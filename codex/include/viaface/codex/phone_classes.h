@@ -18,7 +18,7 @@ namespace viaface::codex {
 ///   "rounded"      w r er (English r and er are rounded), ja w
 ///   "dorsal"       k g ng y hh (ja k g h y ky gy hy ny ry N Q)
 ///   "open"         aa ae ah ay aw (ja a a:)
-///   "mid"          eh ey (ja e e:)
+///   "mid"          eh ey ax (schwa, mid central: jaw half open, lips neutral) (ja e e:)
 ///   "close"        iy ih (ja i i:)
 ///   "round-vowel"  uw uh ow oy ao (ja o o: u u:)
 /// A phone not listed is its own class (the phone itself, lower-cased), so it only matches itself.

@@ -10,10 +10,12 @@
 #include <utility>
 #include <vector>
 
+#include "viaface/acoustics/face_acoustic_model.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/marker_track.h"
 #include "viaface/render/renderer.h"
 #include "viaface/synth/face_model.h"
+#include "viaface/synth/flite_speech.h"
 
 namespace viaface::synth {
 
@@ -98,6 +100,27 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
 AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
                               const std::string& audio_name, const std::filesystem::path& output,
                               const AnimateOptions& options);
+
+/// Speech from the face motion of a marker track alone (`animate --audio face`).
+struct TrackSpeech {
+  corpus::Audio audio;          // lasts frames / frame_rate_hz seconds
+  int frames = 0;               // of the model's inputs, at the model's frame rate
+  double frame_rate_hz = 0;
+  bool voicing_from_labels = false;
+};
+/// The track's inputs read as the model was trained (CorpusOptionsOfModel with `face`, then
+/// FaceInputsFromTrack: head motion removed, registered into the face model's frame, resampled
+/// to the model's rate) and checked against the model (CheckModelInputs), then
+/// SpeechFromFaceMarkers. Excitation: from the phone (and word) labels when `phones` is not
+/// empty (times on the track's clock; ExcitationFromPhones in the model's language), else
+/// ExcitationFromLogRms of the predicted log RMS, since measured markers alone say nothing of
+/// voicing. A model of another marker set (markers the track lacks) is refused by
+/// CheckModelInputs, naming the model's set and the track's; a coefficient model needs
+/// `face` to be its own face model (fingerprint).
+TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
+                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel& face,
+                            const std::vector<PhoneSegment>& phones = {}, const std::vector<PhoneSegment>& words = {},
+                            int output_rate_hz = 16000);
 
 /// Renders the frame at time_s to a PNG still.
 void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s,
