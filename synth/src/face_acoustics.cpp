@@ -348,6 +348,23 @@ FaceAcousticTrainingResult TrainFaceAcoustics(const corpus::Corpus& corpus, cons
   for (const auto& p : heldout_parts) parts.push_back({{"id", p.id}, {"begin", p.begin}, {"end", p.end}});
   meta["heldout"] = parts;
   meta["heldout_ids"] = result.heldout_ids;
+  // The range of each output over the training frames: predictions are held inside it
+  // (SpeechFromFaceMarkers), since a linear map extrapolates past it for a mouth opened wider,
+  // or moved faster, than any it saw.
+  {
+    const auto p = static_cast<Eigen::Index>(output_names.size());
+    std::vector<double> low(static_cast<std::size_t>(p)), high(static_cast<std::size_t>(p));
+    for (Eigen::Index j = 0; j < p; ++j) {
+      std::vector<double> values;
+      for (const auto& u : train)
+        for (Eigen::Index f = 0; f < u.outputs.rows(); ++f)
+          if (std::isfinite(u.outputs(f, j))) values.push_back(u.outputs(f, j));
+      low[static_cast<std::size_t>(j)] = Quantile(values, 1 - kOutputRangeQuantile);
+      high[static_cast<std::size_t>(j)] = Quantile(std::move(values), kOutputRangeQuantile);
+    }
+    meta["output_low"] = low;
+    meta["output_high"] = high;
+  }
   meta["f0_base_hz"] = Quantile(f0, 0.1);
   meta["f0_median_hz"] = Quantile(f0, 0.5);
   meta["dropped_frames"] = result.dropped_frames;
@@ -497,6 +514,25 @@ corpus::Audio SpeechFromFaceMarkers(const acoustics::FaceAcousticModel& model, c
     synthesis.synthesis_rate_hz = a.analysis_rate_hz;
     synthesis.pre_emphasis = a.pre_emphasis;
     synthesis.min_lsp_gap = a.min_lsp_gap;
+  }
+  // Held inside the training range of every parameter: a mouth opened wider than any in the
+  // corpus (a codex's extreme via points, a retargeted face) is extrapolated linearly to levels
+  // that clip and to LSPs below 0 that, once put back in order, crowd into sharp resonances
+  // (measured: 3,810 samples at full scale in 17.7 s of say --audio face before this).
+  if (meta.contains("output_low") && meta.contains("output_high")) {
+    std::vector<double> low, high;
+    try {
+      low = meta["output_low"].get<std::vector<double>>();
+      high = meta["output_high"].get<std::vector<double>>();
+    } catch (const json::exception&) {
+      throw InputError("model", "metadata", "output_low / output_high are not arrays of numbers");
+    }
+    if (static_cast<Eigen::Index>(low.size()) == params.cols() && static_cast<Eigen::Index>(high.size()) == params.cols())
+      for (Eigen::Index j = 0; j < params.cols(); ++j)
+        for (Eigen::Index f = 0; f < params.rows(); ++f)
+          if (std::isfinite(params(f, j)))
+            params(f, j) = std::clamp(params(f, j), low[static_cast<std::size_t>(j)],
+                                      std::max(low[static_cast<std::size_t>(j)], high[static_cast<std::size_t>(j)]));
   }
   acoustics::ExcitationTrack track = excitation;
   track.frame_rate_hz = fps;

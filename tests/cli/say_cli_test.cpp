@@ -313,6 +313,9 @@ TEST_F(SayCliTest, AudioFromTheFaceIsSyncedAndLoudestWhereTheMouthIsOpen) {
     peak = std::max(peak, std::abs(x));
   }
   EXPECT_GT(peak, 0.05f) << "the speech from the face is silent";
+  // Never at full scale: predictions are held inside the model's training range and the
+  // synthesis soft-limits its peaks (a wide-open "pa" was extrapolated into clipping before).
+  EXPECT_LT(peak, 0.995f) << "the speech from the face clips";
 
   // Loudness against the lips: frame log RMS correlates with the lip aperture of the CSV, and
   // open vowels are louder than bilabials by a wide margin.

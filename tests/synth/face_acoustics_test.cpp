@@ -358,6 +358,53 @@ TEST_F(FaceAcousticsTest, SpeechFromFaceMarkersLastsAsLongAsTheMarkers) {
   EXPECT_THROW(SpeechFromFaceMarkers(result.model, half, 60.0, ExcitationFromPitch(u.pitch), 16000), InputError);
 }
 
+TEST_F(FaceAcousticsTest, AMouthOpenedWiderThanAnyInTrainingIsNoLouderThanTheTrainingSpeech) {
+  const auto corpus = Corpus();
+  FaceAcousticCorpusOptions options = Options();
+  options.holdout_fraction = 0;
+  const auto result = TrainFaceAcoustics(corpus, options);
+  const nlohmann::json meta = nlohmann::json::parse(result.model.metadata_json);
+  ASSERT_TRUE(meta.contains("output_high"));
+  const auto high = meta["output_high"].get<std::vector<double>>(), low = meta["output_low"].get<std::vector<double>>();
+  ASSERT_EQ(high.size(), result.model.output_names().size());
+  ASSERT_EQ(low.size(), high.size());
+  for (std::size_t j = 0; j < low.size(); ++j) EXPECT_LT(low[j], high[j]) << result.model.output_names()[j];
+  const double ceiling = high.back();
+  // The ceiling is the loudest the training speech was (its 99.9th percentile frame).
+  const auto u = LoadFaceAcousticUtterance(corpus, 3, options);
+  const Eigen::VectorXd recorded = u.data.outputs.col(u.data.outputs.cols() - 1);
+  EXPECT_LE(ceiling, recorded.maxCoeff() + 1.0);
+  EXPECT_GT(ceiling, -6.0) << "speech is louder than -52 dB re full scale";
+  // The motion of an utterance exaggerated fourfold about its mean: the linear map predicts
+  // far past the ceiling, and the synthesis must hold it there.
+  Eigen::MatrixXd wide = u.data.inputs;
+  const Eigen::RowVectorXd mean = wide.colwise().mean();
+  wide = ((wide.rowwise() - mean) * 4.0).rowwise() + mean;
+  const Eigen::MatrixXd predicted = result.model.Predict(wide);
+  ASSERT_GT(predicted.col(predicted.cols() - 1).maxCoeff(), ceiling + 0.5) << "the planted overshoot did not happen";
+  const corpus::Audio audio = SpeechFromFaceMarkers(result.model, wide, 60.0, ExcitationFromPitch(u.pitch), 16000);
+  // Frame by frame (1/60 s) the output's log RMS stays within 0.35 (3 dB: window edges, pulse
+  // phase) of the ceiling; unbounded, it would be as loud as clipping allows (log RMS near 0).
+  const std::size_t frame = 16000 / 60;
+  double loudest = -100;
+  for (std::size_t a = 0; a + frame <= audio.samples.size(); a += frame) {
+    double sum = 0;
+    for (std::size_t i = a; i < a + frame; ++i) sum += double(audio.samples[i]) * audio.samples[i];
+    loudest = std::max(loudest, 0.5 * std::log(sum / frame + 1e-30));
+  }
+  std::printf("ceiling %.2f, predicted at most %.2f, synthesised at most %.2f\n", ceiling,
+              predicted.col(predicted.cols() - 1).maxCoeff(), loudest);
+  EXPECT_LT(loudest, ceiling + 0.35) << "ceiling " << ceiling;
+  // And no sample reaches full scale: peaks past 0.9 are soft-limited (590 samples of this
+  // audio were at ±1 with the former hard clip), and few are pressed near it.
+  float peak = 0;
+  for (float s : audio.samples) peak = std::max(peak, std::abs(s));
+  EXPECT_LT(peak, 1.0f);
+  const auto near_full = std::count_if(audio.samples.begin(), audio.samples.end(), [](float s) { return std::abs(s) >= 0.98f; });
+  std::printf("peak %.4f; %ld of %zu samples at 0.98 or more\n", peak, long(near_full), audio.samples.size());
+  EXPECT_LT(near_full, static_cast<long>(audio.samples.size() / 200));
+}
+
 TEST(FaceAcousticsExcitation, PhoneVoicingTable) {
   EXPECT_EQ(PhoneVoicing("aa", "en"), 1.0);
   EXPECT_EQ(PhoneVoicing("iy1", "en"), 1.0);  // stress digits ignored

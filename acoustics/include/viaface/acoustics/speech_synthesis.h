@@ -41,7 +41,8 @@ struct ExcitationTrack {
 /// entries. Out-of-range parameters (NaN, LSPs out of order, huge gains) are stabilised, never
 /// NaN or unstable: LSPs through StabiliseLsp, NaN log RMS as silence (−12), log RMS clamped to
 /// [−30, 0], NaN voicing as 0, F0 ≤ 0 or NaN as unvoiced, F0 clamped to [30, 1000] Hz; the
-/// output is clipped to [−1, 1]. Throws InputError for inconsistent sizes or options.
+/// output is soft-limited: unchanged up to 0.9 in magnitude, compressed smoothly above (0.9 +
+/// 0.1 u / (1 + u), u the excess in units of 0.1), so it stays inside (−1, 1) without a hard clip. Throws InputError for inconsistent sizes or options.
 corpus::Audio SynthesiseSpeech(const Eigen::MatrixXd& frames, const ExcitationTrack& excitation,
                                const SynthesisOptions& options = {});
 

@@ -24,7 +24,10 @@
 namespace viaface::synth {
 
 /// Bumped whenever a model trained from the same corpus and options changes (cache key).
-inline constexpr const char* kFaceAcousticsBuilderVersion = "2";
+inline constexpr const char* kFaceAcousticsBuilderVersion = "4";
+/// The training range of each output recorded in a model ("output_low", "output_high"): these
+/// quantiles of the training frames (1 − q and q).
+inline constexpr double kOutputRangeQuantile = 0.999;
 
 /// Which face inputs the model reads.
 enum class FaceAcousticBasis {
@@ -115,6 +118,7 @@ struct FaceAcousticTrainingResult {
 
 /// Splits (by options.seed), loads, trains and evaluates on the held-out part. The model's
 /// metadata_json records: corpus folder and provenance, basis, marker names, face fingerprint,
+/// output_low and output_high (the training range of each output, kOutputRangeQuantile),
 /// frame rate, analysis options, split kind, seed, holdout fraction, train and held-out ids,
 /// and F0 statistics of the training speech (f0_base_hz: 10th percentile of voiced F0;
 /// f0_median_hz) for ExcitationFromPhones. Utterances that cannot be loaded are skipped with a
@@ -147,7 +151,9 @@ std::vector<std::string> FaceMarkerInputNames(const FaceModel& model);
 
 /// Speech from face markers (F × 3M, mm, in the model's input order, at fps): the model's
 /// prediction (markers resampled linearly to the model's frame rate when fps differs, the
-/// parameters back to fps), then SynthesiseSpeech with the excitation (F entries at fps).
+/// parameters back to fps), each predicted parameter held inside the model's training range
+/// ("output_low" … "output_high"; a model without one: unbounded, LSPs only stabilised),
+/// then SynthesiseSpeech with the excitation (F entries at fps).
 /// Lasts F / fps seconds at output_rate_hz. Throws InputError for a column count that is not
 /// the model's or an excitation of another length.
 corpus::Audio SpeechFromFaceMarkers(const acoustics::FaceAcousticModel& model, const Eigen::MatrixXd& face_markers,
