@@ -101,7 +101,7 @@ std::vector<std::string> SplitCommas(const std::string& text) {
 struct TrainArgs {
   std::string corpus, output, face = "builtin", basis = "markers", markers, split = "utterances";
   int context = 2, components = 0, order = 12, rate = 10000, max_utterances = 0;
-  double holdout = 0.2, fps = 0;
+  double holdout = 0.2, fps = 0, log_rms_floor = acoustics::AnalysisOptions{}.log_rms_floor;
   std::uint64_t seed = 1;
 };
 
@@ -119,6 +119,7 @@ void RunTrain(const TrainArgs& args, const GlobalOptions& global) {
   options.model.input_components = args.components;
   options.analysis.lpc_order = args.order;
   options.analysis.analysis_rate_hz = args.rate;
+  options.analysis.log_rms_floor = args.log_rms_floor;
   options.holdout_fraction = args.holdout;
   options.seed = args.seed;
   options.frame_rate_hz = args.fps;
@@ -430,6 +431,10 @@ void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global) {
       ->check(CLI::Range(0, 10000));
   t->add_option("--order", train->order, "LPC order")->capture_default_str()->check(CLI::Range(2, 40));
   t->add_option("--rate", train->rate, "Analysis rate (Hz)")->capture_default_str()->check(CLI::Range(4000, 48000));
+  t->add_option("--log-rms-floor", train->log_rms_floor,
+                "Floor of the log RMS (natural log, full scale 1): silence counts as this loud")
+      ->capture_default_str()
+      ->check(CLI::Range(-30.0, -1.0));
   t->add_option("--fps", train->fps, "Resample the markers to this rate first (0: the corpus's rate)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1000.0));

@@ -1,6 +1,8 @@
 // End-to-end: viaface acoustics train → eval on a small simulated corpus, resynth, speak, bad input.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -8,6 +10,7 @@
 
 #include "run_viaface.h"
 #include "test_assets.h"
+#include "viaface/acoustics/face_acoustic_model.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/corpus_manifest.h"
 
@@ -61,6 +64,17 @@ TEST_F(AcousticsCliTest, TrainThenEvalPrintsTheTable) {
   const auto all = RunViaface("acoustics eval " + Quote(model) + " " + Quote(Corpus()) + " --all");
   ASSERT_EQ(all.exit_code, 0) << all.output;
   EXPECT_NE(all.output.find("on 5 utterances (all)"), std::string::npos) << all.output;
+
+  // The analysis floor is an option and is recorded with the model (as the synthesis reads it).
+  const fs::path floored = Dir() / "floored.acm";
+  const auto floor = RunViaface("acoustics train " + Quote(Corpus()) + " -o " + Quote(floored) +
+                                " --components 8 --holdout 0.2 --seed 4 --log-rms-floor -8");
+  ASSERT_EQ(floor.exit_code, 0) << floor.output;
+  const auto meta = nlohmann::json::parse(viaface::acoustics::FaceAcousticModel::Load(floored).metadata_json);
+  EXPECT_DOUBLE_EQ(meta["analysis"]["log_rms_floor"].get<double>(), -8.0);
+  EXPECT_EQ(RunViaface("acoustics train " + Quote(Corpus()) + " -o " + Quote(Dir() / "z.acm") + " --log-rms-floor 3")
+                .exit_code,
+            2);
 
   // Speech from the markers of one utterance alone, and with its labels.
   const auto corpus = viaface::corpus::LoadCorpus(Corpus());
