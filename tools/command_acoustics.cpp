@@ -6,7 +6,6 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -25,6 +24,7 @@
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
+#include "viaface/synth/animate.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/face_catalog.h"
@@ -50,18 +50,6 @@ void CheckOutputFolder(const std::filesystem::path& output) {
   if (!std::filesystem::is_directory(folder))
     throw InputError(output.string(), "", "the folder " + folder.string() + " does not exist");
 }
-
-// Stage progress of TrainFaceAcoustics / EnsureDefaultAcousticModel, one bar per stage.
-struct StageProgress {
-  bool quiet;
-  std::map<std::string, std::unique_ptr<Progress>> bars;
-  void operator()(const std::string& stage, int done, int total) {
-    auto& bar = bars[stage];
-    if (!bar) bar = std::make_unique<Progress>(stage, quiet);
-    bar->Update(done, total);
-    if (done >= total) bar->Done();
-  }
-};
 
 void PrintVariance(const acoustics::VarianceExplained& v, const std::string& title, FILE* out) {
   std::fprintf(out, "%s (%d frames)\n", title.c_str(), v.frames);
@@ -333,23 +321,6 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   const char* kinds[kKinds] = {"tts", "resynth", "face", "face_gestural"};
   std::vector<std::string> csv_rows;
   Progress progress("intelligibility", global.quiet);
-  // Speech from face markers alone through the model, voicing and F0 from flite's phones.
-  auto speech_from_track = [&](const corpus::MarkerTrack& track, const synth::Speech& speech, const std::string& name) {
-    const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, name, options.inputs, options.frame_rate_hz);
-    synth::CheckModelInputs(model, inputs.names, model_path.string(), inputs.face_fingerprint);
-    synth::ExcitationOptions eo;
-    eo.contour = synth::ContourOptionsOfModel(model);
-    const int frames = static_cast<int>(inputs.inputs.rows());
-    std::vector<synth::PhoneSegment> phones = speech.phones, words = speech.words;
-    for (auto* segments : {&phones, &words})  // onto the track's clock
-      for (auto& p : *segments) {
-        p.start_s -= inputs.start_time_s;
-        p.end_s -= inputs.start_time_s;
-      }
-    const acoustics::ExcitationTrack excitation =
-        synth::ExcitationFromPhones(phones, "en", words, frames, inputs.frame_rate_hz, eo);
-    return synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, speech.audio.rate_hz);
-  };
   for (std::size_t s = 0; s < sentences.size(); ++s) {
     progress.Update(static_cast<long>(s), static_cast<long>(sentences.size()));
     const std::string& text = sentences[s];
@@ -363,10 +334,15 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
     std::vector<codex::TargetPhone> targets;
     for (const auto& ph : speech.phones) targets.push_back({mapping.Map(ph.phone), ph.start_s, ph.end_s});
     const synth::PhoneTrajectory trajectory = synth::SynthesiseTrajectory(codex, targets, 60.0, {}, &*face);
-    audio[2] = speech_from_track(trajectory.markers, speech, name);
+    // Speech from the face markers alone through the model, voicing and F0 from flite's phones.
+    audio[2] = synth::SpeechFromTrack(model, model_path.string(), trajectory.markers, name, *face, speech.phones,
+                                      speech.words, speech.audio.rate_hz)
+                   .audio;
     // The gestural model's motion on the same phones (the simulator's own, without head motion
     // or noise): what the model was trained on, so the gap to row 3 is the codex's share.
-    audio[3] = speech_from_track(synth::AnimateGestures(*face, table, speech.phones), speech, name);
+    audio[3] = synth::SpeechFromTrack(model, model_path.string(), synth::AnimateGestures(*face, table, speech.phones),
+                                      name, *face, speech.phones, speech.words, speech.audio.rate_hz)
+                   .audio;
     const std::vector<std::string> reference = acoustics::NormaliseWords(text);
     for (int k = 0; k < kKinds; ++k) {
       const std::vector<std::string> words = recogniser.Recognise(audio[k], kinds[k]);

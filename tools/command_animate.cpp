@@ -1,7 +1,7 @@
 // viaface animate: measured marker trajectories (+ the recording's audio) → movie or still.
 #include <cmath>
 #include <cstdio>
-#include <map>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -118,13 +118,8 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::filesystem::path model_path = args.acoustic_model;
     if (model_path.empty()) {
       // The default English model of this very face (trained and cached on first use).
-      std::map<std::string, std::unique_ptr<Progress>> bars;
-      model_path = synth::EnsureDefaultAcousticModel(model, "en", [&](const std::string& stage, int done, int total) {
-                     auto& bar = bars[stage];
-                     if (!bar) bar = std::make_unique<Progress>(stage, global.quiet);
-                     bar->Update(done, total);
-                     if (done >= total) bar->Done();
-                   }).path;
+      StageProgress stages{global.quiet, {}};
+      model_path = synth::EnsureDefaultAcousticModel(model, "en", std::ref(stages)).path;
     }
     acoustic_model_name = model_path.string();
     const acoustics::FaceAcousticModel acoustic_model = acoustics::FaceAcousticModel::Load(model_path);

@@ -2,6 +2,8 @@
 #pragma once
 
 #include <chrono>
+#include <map>
+#include <memory>
 #include <string>
 
 namespace viaface::tools {
@@ -19,6 +21,19 @@ class Progress {
   bool enabled_;
   bool drawn_ = false;
   std::chrono::steady_clock::time_point start_, last_;
+};
+
+/// Progress of a job reported as (stage, done, total), e.g. TrainFaceAcoustics or
+/// EnsureDefaultAcousticModel: one bar per stage, finished when its stage is.
+struct StageProgress {
+  bool quiet;
+  std::map<std::string, std::unique_ptr<Progress>> bars;
+  void operator()(const std::string& stage, int done, int total) {
+    auto& bar = bars[stage];
+    if (!bar) bar = std::make_unique<Progress>(stage, quiet);
+    bar->Update(done, total);
+    if (done >= total) bar->Done();
+  }
 };
 
 }  // namespace viaface::tools
