@@ -255,8 +255,9 @@ TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, 
         if (marker.role == corpus::MarkerRole::kFace)
           for (const char* axis : {".x", ".y", ".z"}) offered.push_back(marker.name + axis);
       const std::set<std::string> have(offered.begin(), offered.end());
-      for (const auto& name : acoustic_model.input_names())
-        if (!have.count(name)) CheckModelInputs(acoustic_model, offered, model_name);
+      const auto& wanted = acoustic_model.input_names();
+      if (std::any_of(wanted.begin(), wanted.end(), [&](const std::string& name) { return !have.count(name); }))
+        CheckModelInputs(acoustic_model, offered, model_name);  // throws, naming both sets
     }
     throw;
   }
