@@ -20,9 +20,7 @@
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/corpus_stats.h"
 #include "viaface/corpus/error.h"
-#include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/codex_training.h"
@@ -201,34 +199,18 @@ void RunSpeak(const SpeakArgs& args, const GlobalOptions&) {
   if (options.inputs.basis == synth::FaceAcousticBasis::kCoefficients && !face)
     throw UsageError("the model reads face coefficients: give its face model (--face)");
   const corpus::MarkerTrack track = corpus::ReadMarkerFile(args.markers);
-  const synth::FaceInputs inputs = synth::FaceInputsFromTrack(track, args.markers, options.inputs, options.frame_rate_hz);
-  synth::CheckModelInputs(model, inputs.names, args.model, inputs.face_fingerprint);
-  const int frames = static_cast<int>(inputs.inputs.rows());
-  const std::string model_language = synth::LanguageOfModel(model);
-  acoustics::ExcitationTrack excitation;
-  std::string voicing;
-  if (!args.labels.empty()) {
-    const corpus::Labels labels = corpus::ReadLabels(args.labels);
-    const corpus::LabelTier* phones = corpus::FindPhoneTier(labels);
-    if (phones == nullptr) throw InputError(args.labels, "", "no phone tier");
-    std::vector<synth::PhoneSegment> p, w;
-    for (const auto& l : phones->labels) p.push_back({l.text, l.start_s - inputs.start_time_s, l.end_s - inputs.start_time_s});
-    if (const corpus::LabelTier* words = corpus::FindWordTier(labels))
-      for (const auto& l : words->labels) w.push_back({l.text, l.start_s - inputs.start_time_s, l.end_s - inputs.start_time_s});
-    synth::ExcitationOptions eo;
-    eo.contour = synth::ContourOptionsOfModel(model);
-    excitation = synth::ExcitationFromPhones(p, model_language, w, frames, inputs.frame_rate_hz, eo);
-    voicing = "voicing from the labels";
-  } else {
-    const Eigen::MatrixXd predicted = model.Predict(inputs.inputs);
-    excitation = synth::ExcitationFromLogRms(predicted.col(predicted.cols() - 1), inputs.frame_rate_hz,
-                                             synth::ContourOptionsOfModel(model));
-    voicing = "voiced where the predicted log RMS is within 20 dB of its 95th percentile";
-  }
-  const corpus::Audio audio = synth::SpeechFromFaceMarkers(model, inputs.inputs, inputs.frame_rate_hz, excitation, args.rate);
+  synth::LabelSegments labels;
+  if (!args.labels.empty()) labels = synth::ReadLabelSegments(args.labels);
+  const synth::TrackSpeech speech = synth::SpeechFromTrack(model, args.model, track, args.markers, face ? &*face : nullptr,
+                                                           labels.phones, labels.words, args.rate);
+  const corpus::Audio& audio = speech.audio;
+  const int frames = speech.frames;
+  const char* voicing = speech.voicing_from_labels
+                            ? "voicing from the labels"
+                            : "voiced where the predicted log RMS is within 20 dB of its 95th percentile";
   corpus::WriteWav(args.output, audio);
   std::printf("wrote %s: %.2f s at %d Hz from %d frames of %s (%s)\n", args.output.c_str(), audio.duration_s(),
-              audio.rate_hz, frames, args.markers.c_str(), voicing.c_str());
+              audio.rate_hz, frames, args.markers.c_str(), voicing);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -335,13 +317,13 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
     for (const auto& ph : speech.phones) targets.push_back({mapping.Map(ph.phone), ph.start_s, ph.end_s});
     const synth::PhoneTrajectory trajectory = synth::SynthesiseTrajectory(codex, targets, 60.0, {}, &*face);
     // Speech from the face markers alone through the model, voicing and F0 from flite's phones.
-    audio[2] = synth::SpeechFromTrack(model, model_path.string(), trajectory.markers, name, *face, speech.phones,
+    audio[2] = synth::SpeechFromTrack(model, model_path.string(), trajectory.markers, name, &*face, speech.phones,
                                       speech.words, speech.audio.rate_hz)
                    .audio;
     // The gestural model's motion on the same phones (the simulator's own, without head motion
     // or noise): what the model was trained on, so the gap to row 3 is the codex's share.
     audio[3] = synth::SpeechFromTrack(model, model_path.string(), synth::AnimateGestures(*face, table, speech.phones),
-                                      name, *face, speech.phones, speech.words, speech.audio.rate_hz)
+                                      name, &*face, speech.phones, speech.words, speech.audio.rate_hz)
                    .audio;
     const std::vector<std::string> reference = acoustics::NormaliseWords(text);
     for (int k = 0; k < kKinds; ++k) {

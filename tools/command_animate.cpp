@@ -9,8 +9,6 @@
 #include "progress.h"
 #include "viaface/corpus/error.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_acoustics.h"
@@ -123,16 +121,10 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     }
     acoustic_model_name = model_path.string();
     const acoustics::FaceAcousticModel acoustic_model = acoustics::FaceAcousticModel::Load(model_path);
-    std::vector<synth::PhoneSegment> phones, words;
-    if (!args.labels.empty()) {
-      const corpus::Labels labels = corpus::ReadLabels(args.labels);
-      const corpus::LabelTier* phone_tier = corpus::FindPhoneTier(labels);
-      if (phone_tier == nullptr || phone_tier->labels.empty()) throw InputError(args.labels, "", "no phone tier");
-      for (const auto& l : phone_tier->labels) phones.push_back({l.text, l.start_s, l.end_s});
-      if (const corpus::LabelTier* word_tier = corpus::FindWordTier(labels))
-        for (const auto& l : word_tier->labels) words.push_back({l.text, l.start_s, l.end_s});
-    }
-    speech = synth::SpeechFromTrack(acoustic_model, acoustic_model_name, *track, args.markers, model, phones, words);
+    synth::LabelSegments labels;
+    if (!args.labels.empty()) labels = synth::ReadLabelSegments(args.labels);
+    speech = synth::SpeechFromTrack(acoustic_model, acoustic_model_name, *track, args.markers, &model, labels.phones,
+                                    labels.words);
   }
 
   Progress progress("animate", global.quiet);

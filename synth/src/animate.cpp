@@ -7,8 +7,10 @@
 
 #include "viaface/corpus/absolute_orientation.h"
 #include "viaface/corpus/audio.h"
+#include "viaface/corpus/corpus_stats.h"
 #include "viaface/corpus/error.h"
 #include "viaface/corpus/head_motion.h"
+#include "viaface/corpus/labels.h"
 #include "viaface/corpus/track_resampling.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/png_io.h"
@@ -239,10 +241,10 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, co
 }
 
 TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
-                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel& face,
+                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel* face,
                             const std::vector<PhoneSegment>& phones, const std::vector<PhoneSegment>& words,
                             int output_rate_hz) {
-  const FaceAcousticCorpusOptions options = CorpusOptionsOfModel(acoustic_model, &face);
+  const FaceAcousticCorpusOptions options = CorpusOptionsOfModel(acoustic_model, face);
   FaceInputs inputs;
   try {
     inputs = FaceInputsFromTrack(track, track_name, options.inputs, options.frame_rate_hz);
@@ -288,6 +290,17 @@ TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, 
                                       ContourOptionsOfModel(acoustic_model));
   }
   out.audio = SpeechFromFaceMarkers(acoustic_model, inputs.inputs, inputs.frame_rate_hz, excitation, output_rate_hz);
+  return out;
+}
+
+LabelSegments ReadLabelSegments(const std::filesystem::path& path) {
+  const corpus::Labels labels = corpus::ReadLabels(path);
+  const corpus::LabelTier* phone_tier = corpus::FindPhoneTier(labels);
+  if (phone_tier == nullptr || phone_tier->labels.empty()) throw InputError(path.string(), "", "no phone tier");
+  LabelSegments out;
+  for (const auto& l : phone_tier->labels) out.phones.push_back({l.text, l.start_s, l.end_s});
+  if (const corpus::LabelTier* word_tier = corpus::FindWordTier(labels))
+    for (const auto& l : word_tier->labels) out.words.push_back({l.text, l.start_s, l.end_s});
   return out;
 }
 

@@ -116,11 +116,20 @@ struct TrackSpeech {
 /// ExcitationFromLogRms of the predicted log RMS, since measured markers alone say nothing of
 /// voicing. A model of another marker set (markers the track lacks) is refused by
 /// CheckModelInputs, naming the model's set and the track's; a coefficient model needs
-/// `face` to be its own face model (fingerprint).
+/// `face` to be its own face model (fingerprint). `face` may be null for a marker model
+/// (head motion then removed by marker role).
 TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
-                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel& face,
+                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel* face,
                             const std::vector<PhoneSegment>& phones = {}, const std::vector<PhoneSegment>& words = {},
                             int output_rate_hz = 16000);
+
+/// The phone tier (and the word tier, if any) of a label file (TextGrid, .lab, .json) as
+/// segments for SpeechFromTrack. Throws InputError(path, …) when there is no phone tier or it
+/// is empty.
+struct LabelSegments {
+  std::vector<PhoneSegment> phones, words;
+};
+LabelSegments ReadLabelSegments(const std::filesystem::path& path);
 
 /// Renders the frame at time_s to a PNG still.
 void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s,
