@@ -7,13 +7,13 @@
 #include <numbers>
 #include <nlohmann/json.hpp>
 
+#include "small_corpus.h"
 #include "test_assets.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/error.h"
-#include "viaface/synth/builtin_head.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -22,10 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
-  return model;
-}
+const FaceModel& Model() { return testing::BuiltinFace(); }
 
 SimulationScript Script() {
   return {{{"en_a", "en", "Bob bought a big bag of bagels."},
@@ -43,19 +40,13 @@ SimulationScript Script() {
 class FaceAcousticsTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::ScratchDir("face-acoustics"));
-    SimulationOptions options;
-    options.seed = 5;
-    options.write_csv = false;
+    SimulationOptions options = testing::SmallCorpusOptions(5);
     options.dropouts_per_minute = 30;
-    SimulateCorpus(Model(), Script(), Dir() / "corpus", options);
+    corpus_ = new testing::SmallCorpus("face-acoustics", Script(), options);
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static corpus::Corpus Corpus() { return corpus::LoadCorpus(Dir() / "corpus"); }
+  static void TearDownTestSuite() { delete corpus_; }
+  static fs::path Dir() { return corpus_->Dir(); }
+  static corpus::Corpus Corpus() { return corpus_->Load(); }
   static FaceAcousticCorpusOptions Options() {
     FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
     options.max_utterances = 0;
@@ -67,14 +58,14 @@ class FaceAcousticsTest : public ::testing::Test {
   static corpus::Corpus CorpusWithAudio(const std::string& name, const corpus::Audio& audio) {
     const fs::path copy = Dir() / name;
     fs::remove_all(copy);
-    fs::copy(Dir() / "corpus", copy, fs::copy_options::recursive);
+    fs::copy(corpus_->CorpusDir(), copy, fs::copy_options::recursive);
     const corpus::Corpus c = corpus::LoadCorpus(copy);
     corpus::WriteWav(*c.AudioPath(0), audio);
     return c;
   }
-  static fs::path* dir_;
+  static testing::SmallCorpus* corpus_;
 };
-fs::path* FaceAcousticsTest::dir_ = nullptr;
+testing::SmallCorpus* FaceAcousticsTest::corpus_ = nullptr;
 
 TEST_F(FaceAcousticsTest, UtteranceInputsAndOutputsAreFrameAligned) {
   const auto corpus = Corpus();
