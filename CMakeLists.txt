@@ -9,10 +9,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 # Checks that guard invariants stay on in Release (STYLE.md: programmer errors abort).
 string(REPLACE "-DNDEBUG" "" CMAKE_CXX_FLAGS_RELEASE "${CMAKE_CXX_FLAGS_RELEASE}")
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra)
 
 option(VIAFACE_BUILD_TESTS "Build the test suite" ON)
 option(VIAFACE_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(VIAFACE_WERROR "Treat compiler warnings as errors (.ci/run turns it on)" OFF)
+if(VIAFACE_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
@@ -25,18 +29,26 @@ pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET
 find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(CURL REQUIRED)
+find_package(ZLIB REQUIRED)
 
-# Libraries in dependency order; each sees another only through target_link_libraries.
-#   corpus  -> (nothing of ours)   recordings: marker tracks, head motion, audio
-#   codex   -> corpus              minimum-jerk splines, via points, the .vpt bitstream
-#   acoustics -> corpus            speech analysis, forced alignment (PocketSphinx)
-#   render  -> (nothing of ours)   OSMesa renderer, movie muxing, stills
-#   synth   -> corpus, codex, render  face model, faces, front ends, pipelines, simulation
-#   tools   -> synth, acoustics    the viaface CLI
+# Libraries in dependency order; each sees another only through target_link_libraries, so the
+# compiler enforces the arrows (a header of a library not linked is not on the include path).
+#   base      -> (nothing of ours)  errors, atomic files and folders, checksums, UTF-8, container, cache
+#   corpus    -> base               recordings: marker tracks, head motion, audio, labels, formats
+#   codex     -> corpus             minimum-jerk splines, via points, the codex, the .vpt bitstream
+#   acoustics -> corpus             LPC/LSP, face-to-acoustics, synthesis, forced alignment
+#   render    -> base               OSMesa renderer, movie muxing, stills, plots
+#   face      -> corpus, render     face model and estimator, built-in head, rigs, assets
+#   frontend  -> corpus             text -> timed phones: flite, espeak-ng, English, Japanese
+#   synth     -> all above          the pipelines: say, animate, simulation, training
+#   tools     -> synth              the viaface CLI
+add_subdirectory(base)
 add_subdirectory(corpus)
 add_subdirectory(codex)
 add_subdirectory(acoustics)
 add_subdirectory(render)
+add_subdirectory(face)
+add_subdirectory(frontend)
 add_subdirectory(synth)
 add_subdirectory(tools)
 if(VIAFACE_FUZZ)  # libFuzzer targets: tools/fuzz.sh configures a clang build with this on

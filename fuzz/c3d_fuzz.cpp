@@ -4,8 +4,8 @@
 #include <cstdint>
 #include <span>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/c3d.h"
-#include "viaface/corpus/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
-#include "viaface/codex/crc32.h"
-#include "viaface/corpus/error.h"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/htk_lab.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

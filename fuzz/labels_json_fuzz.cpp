@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/labels_json.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -3,8 +3,8 @@
 #include <cstdint>
 
 #include "marker_file_fuzz_input.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/qualisys_tsv.h"
-#include "viaface/corpus/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   try {

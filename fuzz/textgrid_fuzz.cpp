@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <string_view>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/textgrid.h"
 
 namespace {

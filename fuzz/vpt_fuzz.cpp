@@ -8,8 +8,8 @@
 #include <span>
 #include <vector>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/error.h"
 
 namespace {
 

@@ -6,8 +6,8 @@
 #include <cstdint>
 #include <string_view>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio.h"
-#include "viaface/corpus/error.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   using namespace viaface::corpus;

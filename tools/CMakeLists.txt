@@ -14,5 +14,5 @@ add_executable(viaface
   command_bench_codex.cpp
   command_say.cpp
   command_acoustics.cpp)
-target_link_libraries(viaface PRIVATE synth acoustics CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(viaface PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

@@ -17,18 +17,19 @@
 #include "viaface/acoustics/speech_analysis.h"
 #include "viaface/acoustics/speech_recogniser.h"
 #include "viaface/acoustics/speech_synthesis.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
-#include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_file.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/front_end.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/flite_speech.h"
-#include "viaface/synth/front_end.h"
 #include "viaface/synth/gestural_model.h"
+#include "viaface/synth/phone_mapping.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -38,9 +39,9 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
 
-std::optional<synth::FaceModel> LoadFace(const std::string& face) {
+std::optional<face::FaceModel> LoadFace(const std::string& face) {
   if (face.empty() || face == "none") return std::nullopt;
-  return synth::FaceModel::Load(synth::ResolveFaceModel(face, {}));
+  return face::FaceModel::Load(face::ResolveFaceModel(face, {}));
 }
 
 void CheckOutputFolder(const std::filesystem::path& output) {
@@ -61,18 +62,14 @@ void PrintVariance(const acoustics::VarianceExplained& v, const std::string& tit
 
 void WriteVarianceCsv(const acoustics::VarianceExplained& v, const std::filesystem::path& path) {
   CheckOutputFolder(path);
-  corpus::AtomicOutputFile out(path);
-  {
-    std::ofstream stream(out.temp_path());
-    stream << "parameter,percent_variance_explained,correlation\n";
-    stream.precision(6);
-    for (std::size_t i = 0; i < v.names.size(); ++i)
-      stream << v.names[i] << ',' << v.percent(static_cast<Eigen::Index>(i)) << ','
-             << v.correlation(static_cast<Eigen::Index>(i)) << '\n';
-    stream << "overall," << v.overall_percent << ',' << v.mean_correlation << '\n';
-    if (!stream) throw InputError(path.string(), "", "cannot write the file");
-  }
-  out.Commit();
+  std::ostringstream stream;
+  stream << "parameter,percent_variance_explained,correlation\n";
+  stream.precision(6);
+  for (std::size_t i = 0; i < v.names.size(); ++i)
+    stream << v.names[i] << ',' << v.percent(static_cast<Eigen::Index>(i)) << ','
+           << v.correlation(static_cast<Eigen::Index>(i)) << '\n';
+  stream << "overall," << v.overall_percent << ',' << v.mean_correlation << '\n';
+  base::WriteFileAtomically(path, stream.str());
 }
 
 std::vector<std::string> SplitCommas(const std::string& text) {
@@ -94,7 +91,7 @@ struct TrainArgs {
 void RunTrain(const TrainArgs& args, const GlobalOptions& global) {
   const auto start = Clock::now();
   CheckOutputFolder(args.output);
-  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const std::optional<face::FaceModel> face = LoadFace(args.face);
   synth::FaceAcousticCorpusOptions options;
   options.inputs.basis = synth::FaceAcousticBasisFromString(args.basis);
   if (options.inputs.basis == synth::FaceAcousticBasis::kCoefficients && !face)
@@ -141,7 +138,7 @@ struct EvalArgs {
 
 void RunEval(const EvalArgs& args, const GlobalOptions&) {
   const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(args.model);
-  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const std::optional<face::FaceModel> face = LoadFace(args.face);
   const corpus::Corpus corpus = corpus::LoadCorpus(args.corpus);
   int utterances = 0;
   const acoustics::VarianceExplained v =
@@ -194,7 +191,7 @@ struct SpeakArgs {
 void RunSpeak(const SpeakArgs& args, const GlobalOptions&) {
   CheckOutputFolder(args.output);
   const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(args.model);
-  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const std::optional<face::FaceModel> face = LoadFace(args.face);
   const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, face ? &*face : nullptr);
   if (options.inputs.basis == synth::FaceAcousticBasis::kCoefficients && !face)
     throw UsageError("the model reads face coefficients: give its face model (--face)");
@@ -219,7 +216,7 @@ constexpr const char* kBenchText =
     "tell the depth of a well. These days a chicken leg is a rare dish. Rice is often served in round bowls.";
 
 void RunBench(double min_seconds, const GlobalOptions&) {
-  const synth::Speech speech = synth::SpeakWithFlite(kBenchText);
+  const frontend::Speech speech = frontend::SpeakWithFlite(kBenchText);
   const corpus::Audio& audio = speech.audio;
   const acoustics::AnalysisOptions analysis;
   const int frames = static_cast<int>(std::ceil(audio.duration_s() * analysis.frame_rate_hz));
@@ -280,7 +277,7 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
       if (!line.empty() && line[0] != '#' && line.find_first_not_of(" \t\r") != std::string::npos) sentences.push_back(line);
     if (sentences.empty()) throw InputError(args.sentences, "", "no sentences (one a line, # comments)");
   }
-  const std::optional<synth::FaceModel> face = LoadFace(args.face);
+  const std::optional<face::FaceModel> face = LoadFace(args.face);
   if (!face) throw UsageError("intelligibility needs a face model (--face): the face motion is retargeted onto it");
   StageProgress stages{global.quiet, {}};
   auto stage_progress = [&stages](const std::string& s, int d, int t) { stages(s, d, t); };
@@ -290,10 +287,10 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, &*face);
   // The face motion `say --audio face` makes: the default English codex (the built-in face's,
   // as say uses whatever face it renders), flite's phones mapped onto the codex's phones.
-  const synth::FaceModel builtin = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+  const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
   const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, "en", stage_progress);
   const codex::Codex codex = codex::ReadCodexFile(made.path);
-  const synth::PhoneMapping mapping = synth::CheckPhoneMapping(codex, made.path.string(), synth::Language::kEnglish);
+  const synth::PhoneMapping mapping = synth::CheckPhoneMapping(codex, made.path.string(), frontend::Language::kEnglish);
   if (!args.keep.empty()) std::filesystem::create_directories(args.keep);
 
   acoustics::SpeechRecogniser recogniser;
@@ -307,7 +304,7 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
     progress.Update(static_cast<long>(s), static_cast<long>(sentences.size()));
     const std::string& text = sentences[s];
     const std::string name = "sentence " + std::to_string(s + 1);
-    const synth::Speech speech = synth::SpeakWithFlite(text);
+    const frontend::Speech speech = frontend::SpeakWithFlite(text);
     corpus::Audio audio[kKinds];
     audio[0] = speech.audio;
     audio[1] = Resynthesise(speech.audio, name, options.analysis);
@@ -351,13 +348,9 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   std::printf("model %s; codex %s; %.1f s\n", model_path.c_str(), made.path.c_str(), SecondsSince(start));
   if (!args.csv.empty()) {
     CheckOutputFolder(args.csv);
-    corpus::AtomicOutputFile out(args.csv);
-    {
-      std::ofstream stream(out.temp_path());
-      stream << "sentence,kind,word_accuracy,recognised\n";
-      for (const auto& row : csv_rows) stream << row << '\n';
-    }
-    out.Commit();
+    std::string text = "sentence,kind,word_accuracy,recognised\n";
+    for (const auto& row : csv_rows) text += row + '\n';
+    base::WriteFileAtomically(args.csv, text);
   }
 }
 

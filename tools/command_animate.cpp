@@ -7,12 +7,12 @@
 
 #include "commands.h"
 #include "progress.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/marker_file.h"
+#include "viaface/face/face_catalog.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_acoustics.h"
-#include "viaface/synth/face_catalog.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
@@ -82,7 +82,7 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   if (!face_audio && !args.acoustic_model.empty()) throw UsageError("--acoustic-model goes with --audio face");
   if (!face_audio && !args.labels.empty()) throw UsageError("--labels goes with --audio face");
 
-  std::optional<synth::FaceModel> loaded;
+  std::optional<face::FaceModel> loaded;
   std::optional<synth::FaceDrive> prepared;
   std::optional<corpus::MarkerTrack> track;
   if (from_viapoints) {
@@ -92,16 +92,16 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::string face = args.face;
     if (!args.face_given && stream.header.basis == codex::ChannelBasis::kFaceCoefficients)
       face = stream.header.model_name;
-    loaded = synth::FaceModel::Load(synth::ResolveFaceModel(face, {}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, {}));
     prepared = synth::FaceDriveFromViaPoints(stream, *loaded, options.fps, args.viapoints);
   } else {
     corpus::MarkerFileOptions read;
     read.head_markers = args.head_markers;
     track = corpus::ReadMarkerFile(args.markers, read);
-    loaded = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
     prepared = synth::PrepareFaceDrive(*track, *loaded, options, args.markers);
   }
-  const synth::FaceModel& model = *loaded;
+  const face::FaceModel& model = *loaded;
   const synth::FaceDrive& drive = *prepared;
 
   if (args.still_s >= 0.0) {

@@ -3,15 +3,15 @@
 #include <memory>
 
 #include "commands.h"
-#include "viaface/corpus/error.h"
-#include "viaface/synth/face_assets.h"
-#include "viaface/synth/face_catalog.h"
+#include "viaface/base/error.h"
+#include "viaface/face/face_assets.h"
+#include "viaface/face/face_catalog.h"
 
 namespace viaface::tools {
 namespace {
 
 void PrintStatus(const std::filesystem::path& dir) {
-  const auto status = synth::CheckAssets(dir);
+  const auto status = face::CheckAssets(dir);
   std::printf("assets folder: %s\n", status.dir.c_str());
   for (const auto& set : status.sets) {
     std::printf("  %-20s %3d/%3d files verified%s\n", set.name.c_str(), set.verified, set.files,
@@ -19,7 +19,7 @@ void PrintStatus(const std::filesystem::path& dir) {
     for (std::size_t i = 0; i < set.problems.size() && i < 5; ++i) std::printf("      %s\n", set.problems[i].c_str());
     if (set.problems.size() > 5) std::printf("      … and %zu more\n", set.problems.size() - 5);
   }
-  std::printf("default face (--face auto): %s\n", synth::AutoFaceName(dir).c_str());
+  std::printf("default face (--face auto): %s\n", face::AutoFaceName(dir).c_str());
 }
 
 }  // namespace
@@ -35,7 +35,7 @@ void AddAssetsCommands(CLI::App& app, const GlobalOptions& global) {
                                         "Which asset sets are present and verified, and the face `auto` picks.\n"
                                         "Example: viaface assets status");
   status->add_option("--assets", *dir, "Assets folder (default: $VIAFACE_ASSETS, else ~/.local/share/viaface/assets)");
-  status->callback([dir] { PrintStatus(synth::FindAssetsDir(*dir)); });
+  status->callback([dir] { PrintStatus(face::FindAssetsDir(*dir)); });
 
   auto* import = assets->add_subcommand("import",
                                         "Copy the asset files from a local copy, verifying every sha256.\n"
@@ -45,8 +45,8 @@ void AddAssetsCommands(CLI::App& app, const GlobalOptions& global) {
   import->add_option("--assets", *dir, "Destination (default: $VIAFACE_ASSETS, else ~/.local/share/viaface/assets)");
   import->add_option("--sets", *sets, "Only these sets (comma-separated)")->delimiter(',');
   import->callback([dir, sets, from, &global] {
-    const auto to = synth::FindAssetsDir(*dir);
-    synth::ImportAssets(*from, to, *sets);
+    const auto to = face::FindAssetsDir(*dir);
+    face::ImportAssets(*from, to, *sets);
     if (!global.quiet) PrintStatus(to);
   });
 
@@ -56,8 +56,8 @@ void AddAssetsCommands(CLI::App& app, const GlobalOptions& global) {
   fetch->add_option("--assets", *dir, "Destination (default: $VIAFACE_ASSETS, else ~/.local/share/viaface/assets)");
   fetch->add_option("--sets", *sets, "Only these sets (comma-separated)")->delimiter(',');
   fetch->callback([dir, sets, &global] {
-    const auto to = synth::FindAssetsDir(*dir);
-    synth::FetchAssets(to, *sets);
+    const auto to = face::FindAssetsDir(*dir);
+    face::FetchAssets(to, *sets);
     if (!global.quiet) PrintStatus(to);
   });
 }

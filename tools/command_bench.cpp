@@ -14,16 +14,16 @@
 #include "bench_machine.h"
 #include "commands.h"
 #include "progress.h"
-#include "viaface/corpus/error.h"
-#include "viaface/corpus/corpus_import.h"
-#include "viaface/render/renderer.h"
-#include "viaface/synth/corpus_simulation.h"
-#include "viaface/synth/animate.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/posture_sequence.h"
-#include "viaface/synth/viapoint_coding.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/viapoint_encoder.h"
+#include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/face/posture_sequence.h"
+#include "viaface/render/renderer.h"
+#include "viaface/synth/animate.h"
+#include "viaface/synth/corpus_simulation.h"
+#include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
 namespace {
@@ -49,20 +49,20 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
   for (const auto& face : args.faces) {
     std::filesystem::path model_path;
     try {
-      model_path = synth::ResolveFaceModel(face, {});
+      model_path = face::ResolveFaceModel(face, {});
     } catch (const std::exception& e) {
       std::printf("%-10s skipped: %s\n", face.c_str(), e.what());
       continue;
     }
-    const synth::FaceModel model = synth::FaceModel::Load(model_path);
+    const face::FaceModel model = face::FaceModel::Load(model_path);
     // Motion through every posture, long enough for the requested frame count.
-    std::vector<synth::PostureHold> holds;
+    std::vector<face::PostureHold> holds;
     for (double t = 0; t * 60.0 < args.frames;)
       for (const auto& name : model.posture_names()) {
         holds.push_back({name, 0.25});
         t += 0.25;
       }
-    corpus::MarkerTrack track = synth::PoseThroughPostures(model, holds, {});
+    corpus::MarkerTrack track = face::PoseThroughPostures(model, holds, {});
     track.positions.conservativeResize(args.frames, Eigen::NoChange);
     const synth::FaceDrive drive = synth::PrepareFaceDrive(track, model, options, face);
 
@@ -110,7 +110,7 @@ struct BenchViaPointArgs {
 // 60 Hz): extraction alone (greedy insertion, least squares, Ceres time refinement, pruning), then
 // the whole encoder (extraction, quantisation, the check of the decoded stream).
 void RunBenchViaPoint(const BenchViaPointArgs& args, const GlobalOptions& global) {
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
   std::filesystem::path dir = args.corpus;
   if (dir.empty()) dir = synth::EnsureDefaultCorpus(model).en;
   const corpus::Corpus corpus = corpus::LoadCorpus(dir);
@@ -190,7 +190,7 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
   c->callback([corpus_dir] {
     std::filesystem::path dir = *corpus_dir;
     if (dir.empty())
-      dir = synth::EnsureDefaultCorpus(synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}))).en;
+      dir = synth::EnsureDefaultCorpus(face::FaceModel::Load(face::ResolveFaceModel("builtin", {}))).en;
     std::printf("machine: %s\n", MachineDescription().c_str());
     const auto result = corpus::BenchmarkCorpusImport(dir);
     std::printf("%s: %d utterances, %.2f min of marker data, import + head-motion removal in %.2f s: %.1f min/s\n",

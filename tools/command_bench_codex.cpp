@@ -19,17 +19,17 @@
 #include "bench_machine.h"
 #include "commands.h"
 #include "progress.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/coarticulation_baselines.h"
 #include "viaface/codex/codex.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/codex/unit_selection.h"
-#include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
+#include "viaface/face/face_catalog.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
-#include "viaface/synth/face_catalog.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -187,15 +187,6 @@ void Accumulate(std::vector<MarkerSeries>& series, const Eigen::MatrixXd& synth,
   }
 }
 
-void WriteCsv(const std::filesystem::path& path, const std::string& text) {
-  corpus::AtomicOutputFile out(path);
-  std::ofstream stream(out.temp_path(), std::ios::binary);
-  stream << text;
-  stream.close();
-  if (!stream) throw InputError(path.string(), "", "cannot write the file");
-  out.Commit();
-}
-
 std::string Cell(double v, const char* format) {
   if (!std::isfinite(v)) return "-";
   char text[32];
@@ -205,7 +196,7 @@ std::string Cell(double v, const char* format) {
 
 void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
   const auto bench_start = Clock::now();
-  const auto model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  const auto model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
   std::filesystem::path dir = args.corpus;
   if (dir.empty()) dir = synth::EnsureDefaultCorpus(model).en;
   const corpus::Corpus corpus = corpus::LoadCorpus(dir);
@@ -418,7 +409,7 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
   std::printf("total: %.1f s\n", SecondsSince(bench_start));
   std::fflush(stdout);
   if (!args.csv.empty()) {
-    WriteCsv(args.csv, csv.str());
+    base::WriteFileAtomically(args.csv, csv.str());
     if (!global.quiet) std::fprintf(stderr, "viaface: wrote %s\n", args.csv.c_str());
   }
 }

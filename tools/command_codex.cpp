@@ -13,15 +13,15 @@
 
 #include "commands.h"
 #include "progress.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/codex/codex_file.h"
-#include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/frontend/front_end.h"
 #include "viaface/synth/codex_training.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/front_end.h"
 
 namespace viaface::tools {
 namespace {
@@ -43,15 +43,6 @@ std::string ReadTextFile(const std::filesystem::path& path) {
   return s.str();
 }
 
-void WriteTextAtomically(const std::filesystem::path& path, const std::string& text) {
-  corpus::AtomicOutputFile out(path);
-  std::ofstream stream(out.temp_path(), std::ios::binary);
-  stream << text;
-  stream.close();
-  if (!stream) throw InputError(path.string(), "", "cannot write the file");
-  out.Commit();
-}
-
 // A progress callback safe to call from the builder's worker threads.
 std::function<void(int, int)> LockedProgress(Progress& progress) {
   auto lock = std::make_shared<std::mutex>();
@@ -65,7 +56,7 @@ std::function<void(int, int)> LockedProgress(Progress& progress) {
 // "default" or a path.
 
 std::filesystem::path DefaultCodexPath(const std::string& face, const std::string& language, bool quiet) {
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(face, {}));
   Progress corpus_progress("default corpus", quiet), codex_progress("default codex " + language, quiet);
   std::mutex lock;
   const auto start = std::chrono::steady_clock::now();
@@ -113,8 +104,8 @@ void RunBuild(const BuildArgs& args, const GlobalOptions& global) {
     throw InputError(output.string(), "", "the folder " + folder.string() + " does not exist");
   synth::CodexTrainingOptions options;
   options.basis = codex::ChannelBasisFromString(args.basis);
-  std::optional<synth::FaceModel> model;
-  if (!args.face.empty() && args.face != "none") model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  std::optional<face::FaceModel> model;
+  if (!args.face.empty() && args.face != "none") model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
   if (options.basis == codex::ChannelBasis::kFaceCoefficients && !model)
     throw UsageError("the coefficient basis needs a face model: --face builtin|ict|makehuman|auto|M.vfm");
   options.model = model ? &*model : nullptr;
@@ -160,10 +151,10 @@ void RunInfo(const InfoArgs& args, const GlobalOptions& global) {
   if (!args.text_file.empty() && !args.say.empty()) throw UsageError("give --text FILE or --say TEXT, not both");
   const std::string text = !args.text_file.empty() ? ReadTextFile(args.text_file) : args.say;
   const bool with_text = !args.text_file.empty() || !args.say.empty();
-  std::optional<synth::Language> language;
-  if (args.language != "auto") language = synth::LanguageFromString(args.language);
-  else if (with_text) language = synth::DetectLanguage(text);
-  const std::string default_language = language ? std::string(synth::ToString(*language)) : "en";
+  std::optional<frontend::Language> language;
+  if (args.language != "auto") language = frontend::LanguageFromString(args.language);
+  else if (with_text) language = frontend::DetectLanguage(text);
+  const std::string default_language = language ? std::string(frontend::ToString(*language)) : "en";
   const NamedCodex loaded = LoadCodexArgument(args.codex, default_language, global.quiet);
   std::printf("codex: %s\n%s", loaded.name.c_str(), codex::DescribeCodex(loaded.codex).c_str());
   if (!with_text) return;
@@ -171,11 +162,11 @@ void RunInfo(const InfoArgs& args, const GlobalOptions& global) {
   codex::CodexCoverage total;
   std::set<std::string> missing;
   int chunks = 0;
-  synth::FrontEndOptions front;
+  frontend::FrontEndOptions front;
   front.waveform = false;
-  for (const auto& chunk : synth::SplitIntoChunks(text)) {
+  for (const auto& chunk : frontend::SplitIntoChunks(text)) {
     if (!HasWords(chunk)) continue;
-    const synth::SpokenChunk spoken = synth::SpeakChunk(chunk, *language, front);
+    const frontend::SpokenChunk spoken = frontend::SpeakChunk(chunk, *language, front);
     std::vector<std::string> phones;
     for (const auto& p : spoken.phones) phones.push_back(codex::NormalisePhoneName(p.phone));
     const auto coverage = codex::MeasureCodexCoverage(loaded.codex, phones);
@@ -191,7 +182,7 @@ void RunInfo(const InfoArgs& args, const GlobalOptions& global) {
   auto share = [](int part, int whole) { return whole > 0 ? 100.0 * part / whole : 0.0; };
   std::printf("coverage of %s (%s front end, %d chunk%s): triphone tokens %.1f %% exact (%d of %d); "
               "phone tokens %.1f %% (%d of %d)\n",
-              what.c_str(), std::string(synth::ToString(*language)).c_str(), chunks, chunks == 1 ? "" : "s",
+              what.c_str(), std::string(frontend::ToString(*language)).c_str(), chunks, chunks == 1 ? "" : "s",
               share(total.covered_triphones, total.triphone_tokens), total.covered_triphones, total.triphone_tokens,
               share(total.covered_phones, total.phone_tokens), total.covered_phones, total.phone_tokens);
   std::printf("missing phones: ");
@@ -214,7 +205,7 @@ void RunDump(const DumpArgs& args, const GlobalOptions& global) {
     std::fwrite(json.data(), 1, json.size(), stdout);
     return;
   }
-  WriteTextAtomically(args.output, json);
+  base::WriteFileAtomically(args.output, json);
   if (!global.quiet) std::fprintf(stderr, "viaface: wrote %s (%zu bytes)\n", args.output.c_str(), json.size());
 }
 

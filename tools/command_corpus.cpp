@@ -9,18 +9,18 @@
 #include "commands.h"
 #include "progress.h"
 #include "viaface/acoustics/forced_aligner.h"
-#include "viaface/corpus/atomic_output_file.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/corpus_check.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/textgrid.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/japanese_front_end.h"
+#include "viaface/frontend/script_selection.h"
 #include "viaface/synth/corpus_simulation.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/flite_speech.h"
-#include "viaface/synth/japanese_front_end.h"
-#include "viaface/synth/script_selection.h"
 
 namespace viaface::tools {
 namespace {
@@ -30,14 +30,14 @@ corpus::PhoneTranscriber TranscriberFor(const std::string& language) {
   if (language == "ja")
     return [](const std::string& text) -> std::optional<std::vector<std::string>> {
       try {
-        return synth::MoraePhonemes(synth::ParseJapanese(text));
+        return frontend::MoraePhonemes(frontend::ParseJapanese(text));
       } catch (const std::exception&) {
         return std::nullopt;
       }
     };
   return [](const std::string& text) -> std::optional<std::vector<std::string>> {
     try {
-      return synth::TranscribeWithFlite(text);
+      return frontend::TranscribeWithFlite(text);
     } catch (const std::exception&) {
       return std::nullopt;
     }
@@ -189,7 +189,7 @@ struct SimulateArgs {
 };
 
 void RunSimulate(SimulateArgs args, const GlobalOptions& global) {
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
   std::string language = args.language;
   if (language.empty()) language = args.script.find("_ja") != std::string::npos ? "ja" : "en";
   if (language != "en" && language != "ja") throw UsageError("--language '" + language + "': expected en or ja");
@@ -235,45 +235,45 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
   std::unordered_set<std::string> excluded;
   std::vector<std::vector<std::string>> dev_phones;
   if (!args.dev_text.empty())
-    for (const std::string& s : synth::ReadCandidateSentences(args.dev_text)) {
-      excluded.insert(synth::NormalisedSentence(s));
-      dev_phones.push_back(synth::EnglishPhones(s));
+    for (const std::string& s : frontend::ReadCandidateSentences(args.dev_text)) {
+      excluded.insert(frontend::NormalisedSentence(s));
+      dev_phones.push_back(frontend::EnglishPhones(s));
     }
   std::vector<std::vector<std::string>> test_phones;
   if (!args.test_text.empty())
-    for (const std::string& s : synth::ReadCandidateSentences(args.test_text)) {
-      excluded.insert(synth::NormalisedSentence(s));
-      test_phones.push_back(synth::EnglishPhones(s));
+    for (const std::string& s : frontend::ReadCandidateSentences(args.test_text)) {
+      excluded.insert(frontend::NormalisedSentence(s));
+      test_phones.push_back(frontend::EnglishPhones(s));
     }
   for (const std::string& file : args.exclude)
-    for (const std::string& s : synth::ReadCandidateSentences(file)) excluded.insert(synth::NormalisedSentence(s));
+    for (const std::string& s : frontend::ReadCandidateSentences(file)) excluded.insert(frontend::NormalisedSentence(s));
 
-  std::vector<synth::Candidate> kept;
+  std::vector<frontend::Candidate> kept;
   std::unordered_set<std::string> seen;
   if (!args.keep.empty())
     for (const auto& s : synth::ReadSimulationScript(args.keep, "en").sentences) {
-      if (excluded.count(synth::NormalisedSentence(s.text)))
+      if (excluded.count(frontend::NormalisedSentence(s.text)))
         throw InputError(args.keep, s.id, "the kept sentence '" + s.text + "' is in the dev or excluded text");
-      seen.insert(synth::NormalisedSentence(s.text));
-      kept.push_back({s.text, synth::EnglishPhones(s.text)});
+      seen.insert(frontend::NormalisedSentence(s.text));
+      kept.push_back({s.text, frontend::EnglishPhones(s.text)});
     }
 
   struct PoolStats {
     int read = 0, speakable = 0, candidates = 0, selected = 0;
   };
   std::vector<PoolStats> pool_stats(args.pools.size());
-  std::vector<synth::Candidate> candidates;
+  std::vector<frontend::Candidate> candidates;
   std::vector<int> candidate_pool;
   for (std::size_t f = 0; f < args.pools.size(); ++f) {
-    for (const std::string& s : synth::ReadCandidateSentences(args.pools[f])) {
+    for (const std::string& s : frontend::ReadCandidateSentences(args.pools[f])) {
       ++pool_stats[f].read;
-      if (!synth::IsSpeakable(s, args.min_words, args.max_words)) continue;
+      if (!frontend::IsSpeakable(s, args.min_words, args.max_words)) continue;
       ++pool_stats[f].speakable;
-      const std::string key = synth::NormalisedSentence(s);
+      const std::string key = frontend::NormalisedSentence(s);
       if (excluded.count(key) || !seen.insert(key).second) continue;
       std::vector<std::string> phones;
       try {
-        phones = synth::EnglishPhones(s);
+        phones = frontend::EnglishPhones(s);
       } catch (const std::exception&) {
         continue;  // flite could not read it: not a candidate
       }
@@ -288,21 +288,21 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
   if (candidates.empty() && kept.empty()) throw InputError(args.pools.front(), "", "no speakable sentence in the pool");
 
   // Weights: the dev text's triphone frequencies, else the pool's own (kept sentences included).
-  synth::TriphoneWeights weights;
+  frontend::TriphoneWeights weights;
   std::string weights_from;
   if (!args.dev_text.empty()) {
-    weights = synth::CountTriphones(dev_phones);
+    weights = frontend::CountTriphones(dev_phones);
     weights_from = args.dev_text;
     if (weights.empty()) throw InputError(args.dev_text, "", "the dev text has no triphones");
   } else {
     std::vector<std::vector<std::string>> all;
     for (const auto& c : kept) all.push_back(c.phones);
     for (const auto& c : candidates) all.push_back(c.phones);
-    weights = synth::CountTriphones(all);
+    weights = frontend::CountTriphones(all);
     weights_from = "the pool";
   }
 
-  synth::ScriptSelectionOptions options;
+  frontend::ScriptSelectionOptions options;
   options.count = args.count;
   options.target_coverage = args.target_coverage;
   options.normalise_by_length = !args.no_normalise;
@@ -310,7 +310,7 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
     if (size % 100 == 0) note(std::to_string(size) + " sentences: " + Percent(coverage) + " of " + weights_from);
   };
   note(std::to_string(candidates.size()) + " candidates; kept sentences: " + std::to_string(kept.size()));
-  const synth::ScriptSelection selection = synth::SelectScript(candidates, kept, weights, options);
+  const frontend::ScriptSelection selection = frontend::SelectScript(candidates, kept, weights, options);
   for (int i : selection.selected) ++pool_stats[candidate_pool[i]].selected;
 
   // Coverage of the test text: measured on the result only, never used for the choice.
@@ -318,11 +318,11 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
   if (!args.test_text.empty()) {
     std::vector<std::string> script_triphones;
     for (const auto& c : kept)
-      for (const std::string& t : synth::Triphones(c.phones)) script_triphones.push_back(t);
+      for (const std::string& t : frontend::Triphones(c.phones)) script_triphones.push_back(t);
     for (int i : selection.selected)
-      for (const std::string& t : synth::Triphones(candidates[i].phones)) script_triphones.push_back(t);
+      for (const std::string& t : frontend::Triphones(candidates[i].phones)) script_triphones.push_back(t);
     test_report = "; of the test text " + args.test_text + ": " +
-                  Percent(synth::WeightedCoverage(synth::CountTriphones(test_phones), script_triphones));
+                  Percent(frontend::WeightedCoverage(frontend::CountTriphones(test_phones), script_triphones));
   }
 
   // The script: a header (how it was made, where its sentences come from), then the sentences.
@@ -345,7 +345,7 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
       << selection.final_triphone_types << ".\n";
   const auto provenance = [&](const std::string& file, const std::string& what) {
     out << "#\n# " << what << " " << std::filesystem::path(file).filename().string() << ":\n";
-    for (const std::string& line : synth::LeadingComments(file)) out << "#   " << line << "\n";
+    for (const std::string& line : frontend::LeadingComments(file)) out << "#   " << line << "\n";
   };
   if (!args.keep.empty()) provenance(args.keep, "Kept, first and in their order: the sentences of");
   for (std::size_t f = 0; f < args.pools.size(); ++f)
@@ -354,14 +354,7 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
   for (int i : selection.selected) out << candidates[i].text << "\n";
 
   const std::filesystem::path output = std::filesystem::absolute(args.output);
-  corpus::AtomicOutputFile file(output);
-  {
-    std::ofstream stream(file.temp_path(), std::ios::binary);
-    stream << out.str();
-    stream.close();
-    if (!stream) throw InputError(args.output, "", "cannot write the script");
-  }
-  file.Commit();
+  base::WriteFileAtomically(output, out.str());
   std::printf("%s: %zu sentences (%zu kept + %zu selected), triphone-token coverage of %s: %s (kept alone %s)%s%s\n",
               args.output.c_str(), kept.size() + selection.selected.size(), kept.size(), selection.selected.size(),
               weights_from.c_str(), Percent(selection.final_coverage).c_str(),
@@ -481,7 +474,7 @@ void AddCorpusCommands(CLI::App& app, const GlobalOptions& global) {
                                    "Make (once, cached) and print the built-in default corpora (English, Japanese).\n"
                                    "Example: viaface corpus default");
   d->callback([&global] {
-    const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+    const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
     const auto start = std::chrono::steady_clock::now();
     const auto corpora = synth::EnsureDefaultCorpus(model);
     std::printf("%s\n%s\n", corpora.en.c_str(), corpora.ja.c_str());

@@ -8,11 +8,11 @@
 
 #include "commands.h"
 #include "progress.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/face/posture_sequence.h"
+#include "viaface/frontend/flite_speech.h"
 #include "viaface/synth/animate.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/flite_speech.h"
-#include "viaface/synth/posture_sequence.h"
 
 namespace viaface::tools {
 namespace {
@@ -35,16 +35,16 @@ struct DemoArgs {
 };
 
 void RunDemo(const DemoArgs& args, const GlobalOptions& global) {
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
-  const synth::Speech speech = synth::SpeakWithFlite(args.text, args.rate);
-  std::vector<synth::PostureHold> holds;
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  const frontend::Speech speech = frontend::SpeakWithFlite(args.text, args.rate);
+  std::vector<face::PostureHold> holds;
   for (const auto& phone : speech.phones)
     if (phone.end_s > phone.start_s) holds.push_back({PostureForPhone(phone.phone), phone.end_s - phone.start_s});
-  synth::PostureSequenceOptions pose;
+  face::PostureSequenceOptions pose;
   pose.transition_s = 0.08;
   pose.head_sway_deg = 2.0;
   pose.head_sway_mm = 2.0;
-  const corpus::MarkerTrack track = synth::PoseThroughPostures(model, holds, pose);
+  const corpus::MarkerTrack track = face::PoseThroughPostures(model, holds, pose);
 
   synth::AnimateOptions options;
   ParseSize(args.size, options.render.width, options.render.height);

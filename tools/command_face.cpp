@@ -3,13 +3,13 @@
 #include <memory>
 
 #include "commands.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/marker_file.h"
-#include "viaface/synth/builtin_head.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/face_model.h"
-#include "viaface/synth/posture_sequence.h"
-#include "viaface/synth/posture_set_import.h"
+#include "viaface/face/builtin_head.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/face/face_model.h"
+#include "viaface/face/posture_sequence.h"
+#include "viaface/face/posture_set_import.h"
 
 namespace viaface::tools {
 namespace {
@@ -24,18 +24,18 @@ struct BuildArgs {
 void RunBuild(const BuildArgs& args, const GlobalOptions& global) {
   const int sources = int(args.builtin) + int(!args.recipe.empty()) + int(!args.postures.empty());
   if (sources != 1) throw UsageError("face build needs exactly one of --builtin, --recipe, --postures");
-  synth::FaceModelBuildOptions options;
+  face::FaceModelBuildOptions options;
   options.components = args.components;
-  if (args.estimator == "ridge") options.estimator = synth::EstimatorKind::kRidge;
-  else if (args.estimator == "pinv") options.estimator = synth::EstimatorKind::kPseudoInverse;
+  if (args.estimator == "ridge") options.estimator = face::EstimatorKind::kRidge;
+  else if (args.estimator == "pinv") options.estimator = face::EstimatorKind::kPseudoInverse;
   else throw UsageError("--estimator '" + args.estimator + "': expected ridge or pinv");
   if (args.ridge >= 0.0) options.ridge_relative = args.ridge;
 
-  synth::FaceModelSource source;
-  if (args.builtin) source = synth::MakeBuiltinHeadSource();
-  else if (!args.recipe.empty()) source = synth::LoadRigFace(args.recipe, synth::FindAssetsDir(args.assets));
-  else source = synth::ImportPostureSet(args.postures);
-  const synth::FaceModel model = synth::FaceModel::Build(std::move(source), options);
+  face::FaceModelSource source;
+  if (args.builtin) source = face::MakeBuiltinHeadSource();
+  else if (!args.recipe.empty()) source = face::LoadRigFace(args.recipe, face::FindAssetsDir(args.assets));
+  else source = face::ImportPostureSet(args.postures);
+  const face::FaceModel model = face::FaceModel::Build(std::move(source), options);
   model.Save(args.output);
   if (!global.quiet) {
     const Eigen::VectorXd share = model.VarianceExplained();
@@ -48,13 +48,13 @@ void RunBuild(const BuildArgs& args, const GlobalOptions& global) {
 
 struct PoseArgs {
   std::string face = "auto", sequence = "relaxed:0.3,a:0.4,relaxed:0.3,open:0.5,u:0.4,i:0.4,relaxed:0.3", output;
-  synth::PostureSequenceOptions options;
+  face::PostureSequenceOptions options;
 };
 
 void RunPose(const PoseArgs& args, const GlobalOptions& global) {
-  const auto holds = synth::ParsePostureSequence(args.sequence);
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
-  const corpus::MarkerTrack track = synth::PoseThroughPostures(model, holds, args.options);
+  const auto holds = face::ParsePostureSequence(args.sequence);
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  const corpus::MarkerTrack track = face::PoseThroughPostures(model, holds, args.options);
   corpus::WriteMarkerFile(args.output, track);
   if (!global.quiet)
     std::fprintf(stderr, "viaface: wrote %s: %d frames at %g Hz, %d markers of face '%s'\n", args.output.c_str(),
@@ -90,8 +90,8 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
                                  "Example: viaface face info builtin    (or a .vfm file)");
   i->add_option("MODEL", *info_model, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
   i->callback([info_model] {
-    const auto model = synth::FaceModel::Load(synth::ResolveFaceModel(*info_model, {}));
-    std::fputs(synth::DescribeFaceModel(model).c_str(), stdout);
+    const auto model = face::FaceModel::Load(face::ResolveFaceModel(*info_model, {}));
+    std::fputs(face::DescribeFaceModel(model).c_str(), stdout);
   });
 
   auto pose = std::make_shared<PoseArgs>();

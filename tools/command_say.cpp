@@ -19,13 +19,13 @@
 #include "bench_machine.h"
 #include "commands.h"
 #include "progress.h"
-#include "viaface/codex/codex_file.h"
-#include "viaface/corpus/error.h"
 #include "viaface/acoustics/face_acoustic_model.h"
+#include "viaface/base/error.h"
+#include "viaface/codex/codex_file.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/frontend/front_end.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/front_end.h"
 #include "viaface/synth/say.h"
 
 namespace viaface::tools {
@@ -89,13 +89,13 @@ class FirstUseProgress {
 // The codex to synthesise from: a file, or the default codex of the language. The default codex
 // is the built-in face's (made once from the built-in corpus, ~1 min, then cached); other faces
 // are driven by retargeting its markers, so no second corpus is simulated for them.
-codex::Codex LoadCodex(const std::string& file, synth::Language language, bool quiet, std::string* name) {
+codex::Codex LoadCodex(const std::string& file, frontend::Language language, bool quiet, std::string* name) {
   if (!file.empty()) {
     *name = file;
     return codex::ReadCodexFile(file);
   }
-  const std::string lang(synth::ToString(language));
-  const synth::FaceModel builtin = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+  const std::string lang(frontend::ToString(language));
+  const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
   FirstUseProgress progress(lang + " codex", quiet);
   const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, lang, std::ref(progress));
   progress.Done();
@@ -105,14 +105,14 @@ codex::Codex LoadCodex(const std::string& file, synth::Language language, bool q
 
 // The face-to-acoustics model for --audio face: a file, or the default model of the language
 // for the built-in face (the face the default codex was made for; trained once, then cached).
-acoustics::FaceAcousticModel LoadAcousticModel(const std::string& file, synth::Language language, bool quiet,
+acoustics::FaceAcousticModel LoadAcousticModel(const std::string& file, frontend::Language language, bool quiet,
                                                std::string* name) {
   if (file != "default") {
     *name = file;
     return acoustics::FaceAcousticModel::Load(file);
   }
-  const std::string lang(synth::ToString(language));
-  const synth::FaceModel builtin = synth::FaceModel::Load(synth::ResolveFaceModel("builtin", {}));
+  const std::string lang(frontend::ToString(language));
+  const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
   FirstUseProgress progress(lang + " acoustic model", quiet);
   const synth::DefaultAcousticModel made = synth::EnsureDefaultAcousticModel(builtin, lang, std::ref(progress));
   progress.Done();
@@ -131,7 +131,7 @@ std::string BackoffText(const synth::SaySummary& s) {
   return text;
 }
 
-synth::SayOptions MakeOptions(const SayArgs& args, synth::Language language) {
+synth::SayOptions MakeOptions(const SayArgs& args, frontend::Language language) {
   synth::SayOptions options;
   options.language = language;
   options.front_end.rate = args.rate;
@@ -159,16 +159,16 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
     throw UsageError("--acoustic-model is for --audio face");
   const std::filesystem::path output = args.output;
   synth::SayAlso also = SideFiles(args.also, output);
-  synth::Language language;
+  frontend::Language language;
   try {
-    language = args.lang == "auto" ? synth::DetectLanguage(text) : synth::LanguageFromString(args.lang);
+    language = args.lang == "auto" ? frontend::DetectLanguage(text) : frontend::LanguageFromString(args.lang);
   } catch (const InputError& e) {
     throw InputError(text_name, e.place(), e.cause());
   }
   synth::SayOptions options = MakeOptions(args, language);
   options.also = also;
 
-  const synth::FaceModel model = synth::FaceModel::Load(synth::ResolveFaceModel(args.face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, language, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;
@@ -190,7 +190,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   if (args.explain) std::fputs(summary.explanation.c_str(), stdout);
   if (!global.quiet) {
     std::fprintf(stderr, "viaface: wrote %s: %d frames, %.3f s at %g fps (%s, %d chunk%s, %d phones), face '%s'",
-                 output.c_str(), summary.frames, summary.duration_s, args.fps, std::string(synth::ToString(language)).c_str(),
+                 output.c_str(), summary.frames, summary.duration_s, args.fps, std::string(frontend::ToString(language)).c_str(),
                  summary.chunks, summary.chunks == 1 ? "" : "s", summary.phones, model.name().c_str());
     if (summary.audio_duration_s > 0)
       std::fprintf(stderr, ", audio %.3f s (%s)", summary.audio_duration_s,
@@ -265,7 +265,7 @@ struct BenchRun {
   double rss_early_mib = 0, rss_max_mib = 0;  // current RSS after the first tenth of the frames; its maximum
 };
 
-BenchRun TimeSay(const synth::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
+BenchRun TimeSay(const face::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                  const std::string& text, synth::SayOptions options, const std::string& label, bool quiet) {
   const auto movie =
       std::filesystem::temp_directory_path() / ("viaface-bench-say-" + std::to_string(::getpid()) + ".mp4");
@@ -298,12 +298,12 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
   say.preset = args.preset;
   say.fps = args.fps;
   say.audio = args.audio;
-  synth::SayOptions options = MakeOptions(say, synth::Language::kEnglish);
+  synth::SayOptions options = MakeOptions(say, frontend::Language::kEnglish);
   std::string codex_name;
-  const codex::Codex codex = LoadCodex(args.codex, synth::Language::kEnglish, global.quiet, &codex_name);
+  const codex::Codex codex = LoadCodex(args.codex, frontend::Language::kEnglish, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;
   if (options.audio == synth::SayAudio::kFace) {
-    acoustic_model.emplace(LoadAcousticModel("default", synth::Language::kEnglish, global.quiet, &options.acoustic_model_name));
+    acoustic_model.emplace(LoadAcousticModel("default", frontend::Language::kEnglish, global.quiet, &options.acoustic_model_name));
     options.acoustic_model = &*acoustic_model;
   }
   std::printf("machine: %s\n", MachineDescription().c_str());
@@ -315,17 +315,17 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
               codex_name.c_str());
   std::printf("%-10s %10s %10s %10s %12s %14s\n", "face", "speech s", "wall s", "x real", "frames/s", "peak RSS MiB");
   std::fflush(stdout);
-  std::optional<synth::FaceModel> first_model;
+  std::optional<face::FaceModel> first_model;
   for (const auto& face : args.faces) {
     std::filesystem::path path;
     try {
-      path = synth::ResolveFaceModel(face, {});
+      path = face::ResolveFaceModel(face, {});
     } catch (const std::exception& e) {
       std::printf("%-10s skipped: %s\n", face.c_str(), e.what());
       std::fflush(stdout);
       continue;
     }
-    synth::FaceModel model = synth::FaceModel::Load(path);
+    face::FaceModel model = face::FaceModel::Load(path);
     const BenchRun run = TimeSay(model, codex, codex_name, kBenchParagraph, options, "bench say " + face, global.quiet);
     std::printf("%-10s %10.2f %10.2f %10.2f %12.1f %14.1f\n", face.c_str(), run.summary.duration_s, run.wall_s,
                 run.summary.duration_s / run.wall_s, run.summary.frames / run.wall_s, PeakRssMiB());

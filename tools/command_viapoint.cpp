@@ -13,16 +13,16 @@
 
 #include "commands.h"
 #include "progress.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/rate_distortion.h"
 #include "viaface/codex/viapoint_encoder.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/atomic_output_file.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/corpus/track_resampling.h"
+#include "viaface/face/face_catalog.h"
 #include "viaface/render/svg_plot.h"
-#include "viaface/synth/face_catalog.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
@@ -34,9 +34,9 @@ codex::ErrorMeasure ParseErrorMeasure(const std::string& text) {
   throw UsageError("--measure '" + text + "': expected rms or max");
 }
 
-std::optional<synth::FaceModel> LoadFaceOption(const std::string& spec) {
+std::optional<face::FaceModel> LoadFaceOption(const std::string& spec) {
   if (spec.empty() || spec == "none") return std::nullopt;
-  return synth::FaceModel::Load(synth::ResolveFaceModel(spec, {}));
+  return face::FaceModel::Load(face::ResolveFaceModel(spec, {}));
 }
 
 // What the input options share between encode and sweep.
@@ -72,7 +72,7 @@ corpus::MarkerTrack Resampled(corpus::MarkerTrack track, double rate_hz) {
 }
 
 synth::ViaPointChannels Channels(const corpus::MarkerTrack& track, const std::string& name, codex::ChannelBasis basis,
-                                 const TrackArgs& args, const synth::FaceModel* model) {
+                                 const TrackArgs& args, const face::FaceModel* model) {
   if (basis == codex::ChannelBasis::kFaceCoefficients && !args.markers.empty())
     throw UsageError("--markers selects markers of the marker basis; the coefficient basis uses the face model's");
   synth::ViaPointChannelOptions options;
@@ -83,7 +83,7 @@ synth::ViaPointChannels Channels(const corpus::MarkerTrack& track, const std::st
   return synth::ChannelsFromTrack(Resampled(track, args.resample_hz), name, options);
 }
 
-const synth::FaceModel* NeededModel(const std::optional<synth::FaceModel>& model, codex::ChannelBasis basis) {
+const face::FaceModel* NeededModel(const std::optional<face::FaceModel>& model, codex::ChannelBasis basis) {
   if (basis == codex::ChannelBasis::kFaceCoefficients && !model)
     throw UsageError("the coefficient basis needs a face model: --face builtin|ict|makehuman|auto|M.vfm");
   return model ? &*model : nullptr;
@@ -152,12 +152,12 @@ struct DecodeArgs {
 };
 
 // The face a stream needs: --face when given, else (coefficient basis) the stream's own model name.
-std::optional<synth::FaceModel> FaceForStream(const codex::ViaPointStream& stream, const std::string& face,
+std::optional<face::FaceModel> FaceForStream(const codex::ViaPointStream& stream, const std::string& face,
                                               const std::string& stream_name) {
   if (!face.empty()) return LoadFaceOption(face);
   if (stream.header.basis == codex::ChannelBasis::kMarkers) return std::nullopt;
   try {
-    return synth::FaceModel::Load(synth::ResolveFaceModel(stream.header.model_name, {}));
+    return face::FaceModel::Load(face::ResolveFaceModel(stream.header.model_name, {}));
   } catch (const InputError& e) {
     throw InputError(stream_name, "header",
                      "the stream holds coefficients of face model '" + stream.header.model_name +
@@ -278,15 +278,6 @@ std::string SeriesLabel(const codex::RateDistortionPoint& p) {
   return (it == names.end() ? p.method : it->second) + " (" + p.basis + ")";
 }
 
-void WriteText(const std::filesystem::path& path, const std::string& text) {
-  corpus::AtomicOutputFile out(path);
-  std::ofstream stream(out.temp_path(), std::ios::binary);
-  stream << text;
-  stream.close();
-  if (!stream) throw InputError(path.string(), "", "cannot write the file");
-  out.Commit();
-}
-
 void RunSweep(const SweepArgs& args, const GlobalOptions& global) {
   codex::SweepOptions options;
   options.measure = ParseErrorMeasure(args.measure);
@@ -357,7 +348,7 @@ void RunSweep(const SweepArgs& args, const GlobalOptions& global) {
     svg = render::RenderSvgPlot(series, plot);
   }
   if (!args.csv.empty()) codex::WriteRateDistortionCsv(args.csv, points);
-  if (!args.plot.empty()) WriteText(args.plot, svg);
+  if (!args.plot.empty()) base::WriteFileAtomically(args.plot, svg);
 
   std::printf("%-11s %-13s %10s %12s %9s %9s %10s\n", "method", "basis", "parameter", "bits/s", "rms mm", "max mm",
               "arrays/s");

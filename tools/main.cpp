@@ -6,7 +6,7 @@
 #include <exception>
 
 #include "commands.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace {
 

@@ -22,8 +22,8 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 
 namespace viaface::acoustics {
 namespace {
@@ -627,7 +627,7 @@ void FaceAcousticModelFile::Save(const FaceAcousticModel& m, const std::filesyst
   bytes.insert(bytes.end(), data.begin(), data.end());
   AppendRaw(bytes, Fnv1a64(bytes.data(), bytes.size()));
 
-  corpus::AtomicOutputFile out(path);
+  base::AtomicOutputFile out(path);
   std::ofstream stream(out.temp_path(), std::ios::binary);
   stream.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
   stream.close();

@@ -13,8 +13,8 @@
 #include <functional>
 #include <sstream>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::acoustics {
 namespace {

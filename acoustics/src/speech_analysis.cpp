@@ -8,8 +8,8 @@
 #include <stdexcept>
 
 #include "viaface/acoustics/lpc.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::acoustics {
 namespace {

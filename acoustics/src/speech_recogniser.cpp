@@ -9,8 +9,8 @@
 #include <filesystem>
 #include <sstream>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::acoustics {
 namespace {

@@ -18,8 +18,8 @@
 #include <string>
 
 #include "viaface/acoustics/lpc.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::acoustics {
 namespace {

@@ -1,8 +1,8 @@
 // Names of the channel bases, as written in .vpt headers and on the command line.
 #include <string>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 

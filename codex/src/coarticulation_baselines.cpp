@@ -10,8 +10,8 @@
 #include <map>
 #include <string>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/phone_classes.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {

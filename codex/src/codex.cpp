@@ -9,9 +9,9 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
 #include "viaface/codex/phone_classes.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 

@@ -16,7 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::codex {
 

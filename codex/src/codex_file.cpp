@@ -13,10 +13,11 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "viaface/codex/crc32.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
+#include "viaface/base/utf8.h"
 #include "viaface/codex/phone_classes.h"
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 
@@ -99,37 +100,6 @@ float ToF32(double v, const char* what) {
 // ---------------------------------------------------------------------------------------------
 // Reading, every problem an InputError at a byte offset
 
-/// Whether s is well-formed UTF-8 (no overlong forms, no surrogates, at most U+10FFFF).
-bool IsUtf8(std::string_view s) {
-  std::size_t i = 0;
-  while (i < s.size()) {
-    const auto c = static_cast<unsigned char>(s[i]);
-    int extra = 0;
-    std::uint32_t code = 0, min = 0;
-    if (c < 0x80) {
-      ++i;
-      continue;
-    } else if ((c & 0xE0) == 0xC0) {
-      extra = 1, code = c & 0x1F, min = 0x80;
-    } else if ((c & 0xF0) == 0xE0) {
-      extra = 2, code = c & 0x0F, min = 0x800;
-    } else if ((c & 0xF8) == 0xF0) {
-      extra = 3, code = c & 0x07, min = 0x10000;
-    } else {
-      return false;
-    }
-    if (i + extra >= s.size()) return false;
-    for (int k = 1; k <= extra; ++k) {
-      const auto d = static_cast<unsigned char>(s[i + k]);
-      if ((d & 0xC0) != 0x80) return false;
-      code = (code << 6) | (d & 0x3F);
-    }
-    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
-    i += extra + 1;
-  }
-  return true;
-}
-
 [[noreturn]] void Fail(const std::string& name, std::size_t at, const std::string& cause) {
   throw InputError(name, "byte " + std::to_string(at), cause);
 }
@@ -200,7 +170,7 @@ class Reader {
     const std::size_t start = at_;
     const std::size_t n = Count(1, what);
     std::string s(reinterpret_cast<const char*>(file_.data() + at_), n);
-    if (!IsUtf8(s)) Fail(start, std::string(what) + " is not valid UTF-8");
+    if (!base::IsValidUtf8(s)) Fail(start, std::string(what) + " is not valid UTF-8");
     at_ += n;
     return s;
   }
@@ -447,7 +417,7 @@ std::vector<std::uint8_t> EncodeCodex(const Codex& codex) {
   w.EndSection(body);
   const std::uint64_t size = w.bytes.size() + kCrcBytes;
   for (int i = 0; i < 8; ++i) w.bytes[12 + i] = static_cast<std::uint8_t>(size >> (8 * i));
-  w.U32(Crc32(w.bytes));
+  w.U32(base::Crc32(w.bytes));
   return std::move(w.bytes);
 }
 
@@ -475,7 +445,7 @@ Codex DecodeCodex(std::span<const std::uint8_t> bytes, const std::string& name) 
   const std::size_t crc_at = bytes.size() - kCrcBytes;
   Reader trailer(bytes, crc_at, bytes.size(), name);
   const std::uint32_t stored = trailer.U32("CRC-32");
-  const std::uint32_t computed = Crc32(bytes.first(crc_at));
+  const std::uint32_t computed = base::Crc32(bytes.first(crc_at));
   if (stored != computed) {
     char cause[96];
     std::snprintf(cause, sizeof cause, "CRC-32 mismatch (stored %08X, computed %08X): the file is corrupt", stored,
@@ -516,7 +486,7 @@ Codex DecodeCodex(std::span<const std::uint8_t> bytes, const std::string& name) 
 
 void WriteCodexFile(const std::filesystem::path& path, const Codex& codex) {
   const std::vector<std::uint8_t> bytes = EncodeCodex(codex);
-  corpus::AtomicOutputFile out(path);
+  base::AtomicOutputFile out(path);
   {
     std::ofstream stream(out.temp_path(), std::ios::binary);
     if (!stream) throw InputError(path.string(), "", "cannot create the file");

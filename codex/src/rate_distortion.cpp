@@ -11,11 +11,11 @@
 #include <map>
 #include <stdexcept>
 
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
 #include "viaface/codex/motion_baselines.h"
 #include "viaface/codex/viapoint_encoder.h"
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {
@@ -293,7 +293,7 @@ double BitRateAtError(const std::vector<RateDistortionPoint>& points, const std:
 }
 
 void WriteRateDistortionCsv(const std::filesystem::path& path, const std::vector<RateDistortionPoint>& points) {
-  corpus::AtomicOutputFile out(path);
+  base::AtomicOutputFile out(path);
   {
     std::ofstream stream(out.temp_path(), std::ios::binary);
     if (!stream) throw InputError(path.string(), "", "cannot create the file");

@@ -11,9 +11,9 @@
 #include <set>
 #include <stdexcept>
 
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/arithmetic_coder.h"
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 
@@ -308,7 +308,7 @@ std::vector<std::uint8_t> EncodeViaPointStream(const ViaPointStream& stream, Str
   }
   const std::vector<std::uint8_t> payload = encoder.Finish();
   out.insert(out.end(), payload.begin(), payload.end());
-  PutU32(out, Crc32(out));
+  PutU32(out, base::Crc32(out));
   if (size != nullptr) {
     size->header_bits = 8 * static_cast<std::int64_t>(header_bytes + kCrcBytes);
     size->payload_bits = 8 * static_cast<std::int64_t>(payload.size());
@@ -415,7 +415,7 @@ ViaPointStream DecodeViaPointStream(std::span<const std::uint8_t> bytes, const s
   const std::size_t crc_at = bytes.size() - kCrcBytes;
   std::uint32_t stored_crc = 0;
   for (int i = 3; i >= 0; --i) stored_crc = (stored_crc << 8) | bytes[crc_at + i];
-  const std::uint32_t crc = Crc32(bytes.first(crc_at));
+  const std::uint32_t crc = base::Crc32(bytes.first(crc_at));
   if (stored_crc != crc) {
     char text[128];
     std::snprintf(text, sizeof text, "CRC-32 mismatch (stored %08x, computed %08x): the stream is corrupt or truncated",
@@ -475,7 +475,7 @@ ViaPointStream DecodeViaPointStream(std::span<const std::uint8_t> bytes, const s
 
 void WriteViaPointFile(const std::filesystem::path& path, const ViaPointStream& stream) {
   const std::vector<std::uint8_t> bytes = EncodeViaPointStream(stream);
-  corpus::AtomicOutputFile out(path);
+  base::AtomicOutputFile out(path);
   {
     std::ofstream file(out.temp_path(), std::ios::binary);
     file.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));

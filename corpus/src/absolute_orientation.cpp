@@ -7,7 +7,7 @@
 #include <cstdio>
 #include <string>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 

@@ -9,8 +9,8 @@
 #include <memory>
 #include <string>
 
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {
@@ -20,42 +20,13 @@ struct SndfileCloser {
 };
 using SndfileHandle = std::unique_ptr<SNDFILE, SndfileCloser>;
 
-void WriteMono16(const std::filesystem::path& path, const Audio& audio, int major_format) {
-  assert(audio.rate_hz > 0 && "WriteWav/WriteFlac: rate must be positive");
-  AtomicOutputFile output(path);
-  {
-    SF_INFO info{};
-    info.samplerate = audio.rate_hz;
-    info.channels = 1;
-    info.format = major_format | SF_FORMAT_PCM_16;
-    SndfileHandle file(sf_open(output.temp_path().c_str(), SFM_WRITE, &info));
-    if (!file) {
-      throw InputError(path.string(), "", std::string("cannot create audio file: ") + sf_strerror(nullptr));
-    }
-    // Quantised here rather than by libsndfile, whose float-to-PCM scale differs between its WAV
-    // and FLAC writers: x → round(32768 x), clipped to the 16-bit range, is the exact inverse of
-    // its reader's int / 32768 (error ≤ half a step, except +1.0 which clips to 32767).
-    constexpr size_t kBlock = 1 << 14;
-    std::vector<short> block;
-    block.reserve(kBlock);
-    for (size_t begin = 0; begin < audio.samples.size(); begin += kBlock) {
-      const size_t end = std::min(audio.samples.size(), begin + kBlock);
-      block.clear();
-      for (size_t i = begin; i < end; ++i) {
-        double scaled = std::nearbyint(static_cast<double>(audio.samples[i]) * 32768.0);
-        if (std::isnan(scaled)) scaled = 0.0;  // never undefined behaviour in the cast below
-        block.push_back(static_cast<short>(std::clamp(scaled, -32768.0, 32767.0)));
-      }
-      const auto count = static_cast<sf_count_t>(block.size());
-      const sf_count_t written = sf_writef_short(file.get(), block.data(), count);
-      if (written != count) {
-        throw InputError(path.string(), "sample " + std::to_string(begin + std::max<sf_count_t>(written, 0)),
-                         std::string("write failed: ") + sf_strerror(file.get()));
-      }
-    }
-    if (sf_close(file.release()) != 0) throw InputError(path.string(), "", "closing the audio file failed");
+void QuantiseTo16(const float* samples, std::size_t count, std::vector<short>& out) {
+  out.clear();
+  for (std::size_t i = 0; i < count; ++i) {
+    double scaled = std::nearbyint(static_cast<double>(samples[i]) * 32768.0);
+    if (std::isnan(scaled)) scaled = 0.0;  // never undefined behaviour in the cast below
+    out.push_back(static_cast<short>(std::clamp(scaled, -32768.0, 32767.0)));
   }
-  output.Commit();
 }
 
 // The samples of an opened file (`file` null if libsndfile could not open it).
@@ -157,8 +128,71 @@ Audio ReadAudioFromMemory(std::string_view bytes, const std::string& name, const
   return ReadOpenedAudio(std::move(file), info, name, options);
 }
 
-void WriteWav(const std::filesystem::path& path, const Audio& audio) { WriteMono16(path, audio, SF_FORMAT_WAV); }
+struct AudioWriter::State {
+  std::filesystem::path path;
+  base::AtomicOutputFile output;
+  SndfileHandle file;
+  std::vector<short> block;
+  std::size_t written = 0;
+  bool closed = false;
 
-void WriteFlac(const std::filesystem::path& path, const Audio& audio) { WriteMono16(path, audio, SF_FORMAT_FLAC); }
+  explicit State(const std::filesystem::path& final_path) : path(final_path), output(final_path) {}
+};
+
+AudioWriter::AudioWriter(const std::filesystem::path& path, int rate_hz, AudioFileFormat format)
+    : state_(std::make_unique<State>(path)) {
+  assert(rate_hz > 0 && "AudioWriter: rate must be positive");
+  SF_INFO info{};
+  info.samplerate = rate_hz;
+  info.channels = 1;
+  info.format = (format == AudioFileFormat::kFlac ? SF_FORMAT_FLAC : SF_FORMAT_WAV) | SF_FORMAT_PCM_16;
+  state_->file.reset(sf_open(state_->output.temp_path().c_str(), SFM_WRITE, &info));
+  if (!state_->file) throw InputError(path.string(), "", std::string("cannot create audio file: ") + sf_strerror(nullptr));
+}
+
+AudioWriter::~AudioWriter() = default;
+
+void AudioWriter::Add(const float* samples, std::size_t count) {
+  State& s = *state_;
+  assert(!s.closed && "AudioWriter::Add after Close");
+  constexpr std::size_t kBlock = 1 << 14;
+  for (std::size_t begin = 0; begin < count; begin += kBlock) {
+    const std::size_t n = std::min(kBlock, count - begin);
+    QuantiseTo16(samples + begin, n, s.block);
+    const auto frames = static_cast<sf_count_t>(n);
+    const sf_count_t written = sf_writef_short(s.file.get(), s.block.data(), frames);
+    if (written != frames) {
+      throw InputError(s.path.string(), "sample " + std::to_string(s.written + std::max<sf_count_t>(written, 0)),
+                       std::string("write failed: ") + sf_strerror(s.file.get()));
+    }
+    s.written += n;
+  }
+}
+
+void AudioWriter::Close() {
+  State& s = *state_;
+  if (s.closed) return;
+  s.closed = true;
+  if (sf_close(s.file.release()) != 0) throw InputError(s.path.string(), "", "closing the audio file failed");
+}
+
+void AudioWriter::Commit() {
+  Close();
+  state_->output.Commit();
+}
+
+std::size_t AudioWriter::samples_written() const { return state_->written; }
+
+void WriteWav(const std::filesystem::path& path, const Audio& audio) {
+  AudioWriter writer(path, audio.rate_hz, AudioFileFormat::kWav);
+  writer.Add(audio.samples);
+  writer.Commit();
+}
+
+void WriteFlac(const std::filesystem::path& path, const Audio& audio) {
+  AudioWriter writer(path, audio.rate_hz, AudioFileFormat::kFlac);
+  writer.Add(audio.samples);
+  writer.Commit();
+}
 
 }  // namespace viaface::corpus

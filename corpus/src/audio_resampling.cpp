@@ -13,7 +13,7 @@ extern "C" {
 #include <libswresample/swresample.h>
 }
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

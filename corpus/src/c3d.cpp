@@ -14,8 +14,8 @@
 #include <set>
 #include <utility>
 
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {
@@ -529,7 +529,7 @@ std::vector<std::uint8_t> Encode(const MarkerTrack& track, const Eigen::MatrixXf
 }
 
 void WriteBytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes) {
-  AtomicOutputFile output(path);
+  base::AtomicOutputFile output(path);
   std::FILE* file = std::fopen(output.temp_path().c_str(), "wb");
   if (file == nullptr) throw InputError(path.string(), "", "cannot create temporary file '" + output.temp_path().string() + "'");
   bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();

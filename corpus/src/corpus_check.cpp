@@ -6,9 +6,10 @@
 #include <cmath>
 #include <cstdio>
 
+#include "viaface/base/error.h"
+#include "viaface/base/utf8.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_file.h"
 
 namespace viaface::corpus {
@@ -53,10 +54,10 @@ std::vector<std::string> Words(const std::string& text) {
       ++i;
       continue;
     }
-    const std::size_t length = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 1;
-    char32_t code = length == 4 ? c & 0x07 : length == 3 ? c & 0x0F : length == 2 ? c & 0x1F : c;
-    for (std::size_t k = 1; k < length && i + k < text.size(); ++k)
-      code = (code << 6) | (static_cast<unsigned char>(text[i + k]) & 0x3F);
+    // Invalid bytes (the label readers refuse them; a transcript may hold some) count as one letter.
+    const base::Utf8CodePoint decoded = base::DecodeUtf8(text, i);
+    const std::size_t length = decoded.length > 0 ? static_cast<std::size_t>(decoded.length) : 1;
+    const char32_t code = decoded.code;
     const bool separator = (code >= 0x3000 && code <= 0x303F) || (code >= 0xFF01 && code <= 0xFF0F) ||
                            (code >= 0xFF1A && code <= 0xFF20) || (code >= 0xFF5B && code <= 0xFF65);
     if (separator) flush();
@@ -72,8 +73,8 @@ std::vector<std::string> Letters(const std::vector<std::string>& words) {
   std::vector<std::string> letters;
   for (const auto& word : words)
     for (std::size_t i = 0; i < word.size();) {
-      const auto c = static_cast<unsigned char>(word[i]);
-      const std::size_t length = c >= 0xF0 ? 4 : c >= 0xE0 ? 3 : c >= 0xC0 ? 2 : 1;
+      const int decoded = base::DecodeUtf8(word, i).length;
+      const std::size_t length = decoded > 0 ? static_cast<std::size_t>(decoded) : 1;
       letters.push_back(word.substr(i, length));
       i += length;
     }

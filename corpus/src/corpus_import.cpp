@@ -10,8 +10,10 @@
 #include <set>
 #include <sstream>
 
+#include "viaface/base/atomic_output_folder.h"
+#include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/marker_file.h"
@@ -26,43 +28,6 @@ std::string Lower(std::string text) {
   std::transform(text.begin(), text.end(), text.begin(), [](unsigned char c) { return std::tolower(c); });
   return text;
 }
-
-/// A folder written under a temporary name beside its final path and renamed into place by
-/// Commit(); removed if never committed (the folder analogue of AtomicOutputFile).
-class AtomicOutputFolder {
- public:
-  explicit AtomicOutputFolder(fs::path final_path) : final_(std::move(final_path)) {
-    std::error_code error;
-    if (fs::exists(final_, error)) throw InputError(final_.string(), "", "output folder already exists (not overwritten)");
-    fs::path parent = final_.parent_path();
-    if (parent.empty()) parent = ".";
-    if (!fs::is_directory(parent, error)) {
-      throw InputError(final_.string(), "", "cannot write: folder '" + parent.string() + "' does not exist");
-    }
-    temp_ = final_.parent_path() / ("." + final_.filename().string() + ".tmp-" + std::to_string(::getpid()));
-    fs::remove_all(temp_, error);
-    if (!fs::create_directories(temp_, error)) throw InputError(temp_.string(), "", "cannot create folder: " + error.message());
-  }
-  ~AtomicOutputFolder() {
-    if (committed_) return;
-    std::error_code ignored;
-    fs::remove_all(temp_, ignored);
-  }
-  AtomicOutputFolder(const AtomicOutputFolder&) = delete;
-  AtomicOutputFolder& operator=(const AtomicOutputFolder&) = delete;
-
-  const fs::path& temp() const { return temp_; }
-  void Commit() {
-    std::error_code error;
-    fs::rename(temp_, final_, error);
-    if (error) throw InputError(final_.string(), "", "cannot rename temporary folder into place: " + error.message());
-    committed_ = true;
-  }
-
- private:
-  fs::path final_, temp_;
-  bool committed_ = false;
-};
 
 enum class Kind { kNone, kMarkers, kAudio, kLabels, kText };
 
@@ -89,12 +54,9 @@ struct StemFiles {
   std::optional<fs::path> markers, audio, labels, text;
 };
 
-std::string ReadWholeFile(const fs::path& path) {
-  std::ifstream stream(path);
-  if (!stream) throw InputError(path.string(), "", "cannot open");
-  std::stringstream buffer;
-  buffer << stream.rdbuf();
-  std::string text = buffer.str();
+// A transcript file's text without the trailing newline and spaces.
+std::string ReadTranscript(const fs::path& path) {
+  std::string text = base::ReadWholeFile(path);
   while (!text.empty() && std::isspace(static_cast<unsigned char>(text.back()))) text.pop_back();
   return text;
 }
@@ -280,10 +242,10 @@ CorpusImportSummary ImportCorpus(const CorpusImportOptions& options) {
     }
   }
 
-  AtomicOutputFolder out(options.out_dir);
-  fs::create_directories(out.temp() / "markers");
-  fs::create_directories(out.temp() / "audio");
-  fs::create_directories(out.temp() / "labels");
+  base::AtomicOutputFolder out(options.out_dir);
+  fs::create_directories(out.temp_path() / "markers");
+  fs::create_directories(out.temp_path() / "audio");
+  fs::create_directories(out.temp_path() / "labels");
 
   CorpusManifest manifest;
   manifest.speaker = options.speaker;
@@ -325,12 +287,12 @@ CorpusImportSummary ImportCorpus(const CorpusImportOptions& options) {
     if (options.remove_head_motion) {
       const HeadMotion motion = EstimateHeadMotionOf(track, *found.markers, {});
       track = RemoveHeadMotion(track, motion);
-      WriteHeadMotionCsv(out.temp() / "markers" / (stem + ".head.csv"), motion);
+      WriteHeadMotionCsv(out.temp_path() / "markers" / (stem + ".head.csv"), motion);
     }
     summary.marker_duration_s += track.duration_s();
     summary.marker_frames += track.frame_count();
     entry.files.markers = fs::path("markers") / (stem + ".csv");
-    WriteMarkerCsv(out.temp() / entry.files.markers, track);
+    WriteMarkerCsv(out.temp_path() / entry.files.markers, track);
 
     if (found.audio) {
       Audio audio = ReadAudio(*found.audio);
@@ -340,17 +302,17 @@ CorpusImportSummary ImportCorpus(const CorpusImportOptions& options) {
         audio = ResampleAudio(audio, manifest.audio_rate_hz);
       }
       entry.files.audio = fs::path("audio") / (stem + ".wav");
-      WriteWav(out.temp() / entry.files.audio, audio);
+      WriteWav(out.temp_path() / entry.files.audio, audio);
       ++summary.with_audio;
     }
     std::optional<Labels> labels;
     if (found.labels) {
       labels = ReadLabels(*found.labels);
       entry.files.labels = fs::path("labels") / (stem + ".TextGrid");
-      WriteLabels(out.temp() / entry.files.labels, *labels);
+      WriteLabels(out.temp_path() / entry.files.labels, *labels);
       ++summary.with_labels;
     }
-    if (found.text) entry.text = ReadWholeFile(*found.text);
+    if (found.text) entry.text = ReadTranscript(*found.text);
     else if (texts.count(stem)) entry.text = texts.at(stem);
     else if (manifest_texts.count(stem)) entry.text = manifest_texts.at(stem);
     else if (labels) entry.text = TextFromWordTier(*labels);
@@ -361,14 +323,14 @@ CorpusImportSummary ImportCorpus(const CorpusImportOptions& options) {
     throw InputError(options.source_dir.string(), "", "no marker files (.c3d, .tsv, .csv, .ema) found to import");
   }
   if (manifest.audio_rate_hz <= 0) manifest.audio_rate_hz = 16000;  // no audio at all: nominal
-  WriteCorpusManifest(out.temp(), manifest);
+  WriteCorpusManifest(out.temp_path(), manifest);
   out.Commit();
   return summary;
 }
 
 int RemoveCorpusHeadMotion(const fs::path& in_dir, const fs::path& out_dir, const CorpusHeadMotionOptions& options) {
   const Corpus corpus = LoadCorpus(in_dir);
-  AtomicOutputFolder out(out_dir);
+  base::AtomicOutputFolder out(out_dir);
   CorpusManifest manifest = corpus.manifest();
   manifest.units = "mm";
   for (int i = 0; i < corpus.utterance_count(); ++i) {
@@ -379,14 +341,14 @@ int RemoveCorpusHeadMotion(const fs::path& in_dir, const fs::path& out_dir, cons
       MarkerTrack track = *corpus.LoadUtterance(i, load).markers;
       if (options.max_gap_s > 0) track = FillShortGaps(track, options.max_gap_s).track;
       const HeadMotion motion = EstimateHeadMotionOf(track, *path, options.head);
-      fs::create_directories(out.temp() / "markers");
+      fs::create_directories(out.temp_path() / "markers");
       entry.files.markers = fs::path("markers") / (entry.id + ".csv");
-      WriteMarkerCsv(out.temp() / entry.files.markers, RemoveHeadMotion(track, motion));
-      WriteHeadMotionCsv(out.temp() / "markers" / (entry.id + ".head.csv"), motion);
+      WriteMarkerCsv(out.temp_path() / entry.files.markers, RemoveHeadMotion(track, motion));
+      WriteHeadMotionCsv(out.temp_path() / "markers" / (entry.id + ".head.csv"), motion);
     }
     auto copy = [&](const std::optional<fs::path>& from, fs::path& relative) {
       if (!from) return;
-      const fs::path to = out.temp() / relative;
+      const fs::path to = out.temp_path() / relative;
       fs::create_directories(to.parent_path());
       std::error_code error;
       fs::copy_file(*from, to, fs::copy_options::overwrite_existing, error);
@@ -395,7 +357,7 @@ int RemoveCorpusHeadMotion(const fs::path& in_dir, const fs::path& out_dir, cons
     copy(corpus.AudioPath(i), entry.files.audio);
     copy(corpus.LabelsPath(i), entry.files.labels);
   }
-  WriteCorpusManifest(out.temp(), manifest);
+  WriteCorpusManifest(out.temp_path(), manifest);
   out.Commit();
   return corpus.utterance_count();
 }

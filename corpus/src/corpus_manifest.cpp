@@ -6,8 +6,8 @@
 #include <set>
 #include <sstream>
 
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/marker_file.h"
 
 namespace viaface::corpus {
@@ -166,7 +166,7 @@ void WriteCorpusManifest(const std::filesystem::path& dir, const CorpusManifest&
   }
   root["utterances"] = utterances;
 
-  AtomicOutputFile out(dir / kCorpusManifestName);
+  base::AtomicOutputFile out(dir / kCorpusManifestName);
   {
     std::ofstream stream(out.temp_path());
     stream << root.dump(2) << '\n';

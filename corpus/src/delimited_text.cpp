@@ -5,7 +5,7 @@
 #include <sstream>
 #include <system_error>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus::detail {
 

@@ -8,9 +8,9 @@
 #include <string>
 
 #include "delimited_text.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/absolute_orientation.h"
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::corpus {
 namespace {
@@ -172,7 +172,7 @@ RigidTransform ScaleHeadPose(const RigidTransform& pose, double k) {
 void WriteHeadMotionCsv(const std::filesystem::path& path, const HeadMotion& motion) {
   assert(motion.valid.size() == motion.pose.size() && "WriteHeadMotionCsv: valid and pose differ in length");
   assert(motion.rate_hz > 0 && "WriteHeadMotionCsv: rate must be positive");
-  AtomicOutputFile output(path);
+  base::AtomicOutputFile output(path);
   {
     std::FILE* file = std::fopen(output.temp_path().c_str(), "wb");
     if (file == nullptr) throw InputError(path.string(), "", "cannot create temporary file '" + output.temp_path().string() + "'");

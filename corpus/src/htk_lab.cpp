@@ -8,7 +8,10 @@
 #include <vector>
 
 #include "label_text.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
+#include "viaface/base/utf8.h"
 
 namespace viaface::corpus {
 namespace {
@@ -76,7 +79,7 @@ LabelTier ParseHtkLab(std::string_view text, const std::string& name, const HtkL
     ++line_number;
     if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
     const std::string place = "line " + std::to_string(line_number);
-    const size_t bad = detail::FindInvalidUtf8(line);
+    const size_t bad = base::FindInvalidUtf8(line, /*nul_is_invalid=*/true);
     if (bad != std::string_view::npos) {
       throw InputError(name, place, "not UTF-8 text (invalid byte at column " + std::to_string(bad + 1) + ")");
     }
@@ -124,7 +127,7 @@ LabelTier ParseHtkLab(std::string_view text, const std::string& name, const HtkL
 }
 
 LabelTier ReadHtkLab(const std::filesystem::path& path, const HtkLabOptions& options) {
-  return ParseHtkLab(detail::ReadWholeFile(path), path.string(), options);
+  return ParseHtkLab(base::ReadWholeFile(path), path.string(), options);
 }
 
 std::string FormatHtkLab(const LabelTier& tier, const std::string& name, const HtkLabWriteOptions& options) {
@@ -154,7 +157,7 @@ std::string FormatHtkLab(const LabelTier& tier, const std::string& name, const H
 }
 
 void WriteHtkLab(const std::filesystem::path& path, const LabelTier& tier, const HtkLabWriteOptions& options) {
-  detail::WriteTextAtomically(path, FormatHtkLab(tier, path.string(), options));
+  base::WriteFileAtomically(path, FormatHtkLab(tier, path.string(), options));
 }
 
 }  // namespace viaface::corpus

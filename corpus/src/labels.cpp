@@ -4,7 +4,7 @@
 #include <cctype>
 #include <string>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/htk_lab.h"
 #include "viaface/corpus/labels_json.h"
 #include "viaface/corpus/textgrid.h"

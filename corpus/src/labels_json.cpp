@@ -7,7 +7,10 @@
 #include <string>
 
 #include "label_text.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
+#include "viaface/base/utf8.h"
 
 namespace viaface::corpus {
 namespace {
@@ -101,7 +104,7 @@ Labels ParseLabelsJson(std::string_view text, const std::string& name) {
 }
 
 Labels ReadLabelsJson(const std::filesystem::path& path) {
-  return ParseLabelsJson(detail::ReadWholeFile(path), path.string());
+  return ParseLabelsJson(base::ReadWholeFile(path), path.string());
 }
 
 std::string FormatLabelsJson(const Labels& labels) {
@@ -131,7 +134,7 @@ std::string FormatLabelsJson(const Labels& labels) {
 }
 
 void WriteLabelsJson(const std::filesystem::path& path, const Labels& labels) {
-  detail::WriteTextAtomically(path, FormatLabelsJson(labels));
+  base::WriteFileAtomically(path, FormatLabelsJson(labels));
 }
 
 }  // namespace viaface::corpus

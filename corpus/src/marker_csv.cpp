@@ -11,9 +11,9 @@
 #include <set>
 #include <string_view>
 
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
 #include "delimited_text.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {
@@ -210,60 +210,98 @@ MarkerTrack ReadMarkerCsv(const std::filesystem::path& path, const MarkerCsvOpti
   return track;
 }
 
-void WriteMarkerCsv(const std::filesystem::path& path, const MarkerTrack& track) {
-  assert(track.positions.cols() == 3 * track.marker_count() && "WriteMarkerCsv: positions do not match markers");
-  assert(track.rate_hz > 0 && "WriteMarkerCsv: rate must be positive");
-  const char separator = SeparatorFor(path);
+struct MarkerCsvWriter::State {
+  std::filesystem::path path;
+  base::AtomicOutputFile output;
+  std::FILE* file = nullptr;
+  char separator = ',';
+  std::size_t values = 0;  // 3M
+  bool ok = true;
+  std::string line;
+
+  explicit State(const std::filesystem::path& final_path) : path(final_path), output(final_path) {}
+  ~State() {
+    if (file != nullptr) std::fclose(file);
+  }
+  void Write(const std::string& text) { ok = ok && std::fwrite(text.data(), 1, text.size(), file) == text.size(); }
+};
+
+MarkerCsvWriter::MarkerCsvWriter(const std::filesystem::path& path, const std::vector<MarkerInfo>& markers,
+                                 double rate_hz, const std::vector<std::string>& comments) {
+  assert(rate_hz > 0 && "MarkerCsvWriter: rate must be positive");
   std::set<std::string> seen;
-  for (const auto& marker : track.markers) {
+  for (const auto& marker : markers) {
     const bool bad_char = marker.name.find_first_of(" \t\r\n,#") != std::string::npos;
     if (marker.name.empty() || bad_char || !seen.insert(marker.name).second) {
       throw InputError(path.string(), "", "marker name '" + marker.name +
                                               "' cannot be written (empty, duplicate, or holds a separator, whitespace or '#')");
     }
   }
-
-  AtomicOutputFile output(path);
-  {
-    std::FILE* file = std::fopen(output.temp_path().c_str(), "wb");
-    if (file == nullptr) throw InputError(path.string(), "", "cannot create temporary file '" + output.temp_path().string() + "'");
-    std::string text;
-    text += "# " + std::string(kMagic) + " " + std::to_string(kVersion) + "\n# units: mm\n";
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "# rate_hz: %.9g\n", track.rate_hz);
-    text += buffer;
-    const auto head = track.IndicesWithRole(MarkerRole::kHead);
-    if (!head.empty()) {
-      text += "# head:";
-      for (int i : head) text += " " + track.markers[i].name;
-      text += "\n";
-    }
-    text += "time_s";
-    for (const auto& marker : track.markers) {
-      for (const char* axis : {".x", ".y", ".z"}) text += separator + marker.name + axis;
-    }
-    text += "\n";
-    bool ok = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-    for (int f = 0; f < track.frame_count() && ok; ++f) {
-      text.clear();
-      std::snprintf(buffer, sizeof buffer, "%.6f", track.time_of_frame(f));
-      text += buffer;
-      for (int m = 0; m < track.marker_count(); ++m) {
-        const bool present = track.IsPresent(f, m);
-        for (int axis = 0; axis < 3; ++axis) {
-          text += separator;
-          if (!present) continue;
-          std::snprintf(buffer, sizeof buffer, "%.4f", track.positions(f, 3 * m + axis));
-          text += buffer;
-        }
-      }
-      text += "\n";
-      ok = std::fwrite(text.data(), 1, text.size(), file) == text.size();
-    }
-    ok = (std::fclose(file) == 0) && ok;
-    if (!ok) throw InputError(path.string(), "", "write failed (disk full?)");
+  state_ = std::make_unique<State>(path);
+  State& s = *state_;
+  s.separator = SeparatorFor(path);
+  s.values = 3 * markers.size();
+  s.file = std::fopen(s.output.temp_path().c_str(), "wb");
+  if (s.file == nullptr) throw InputError(path.string(), "", "cannot create temporary file '" + s.output.temp_path().string() + "'");
+  std::string text = "# " + std::string(kMagic) + " " + std::to_string(kVersion) + "\n# units: mm\n";
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "# rate_hz: %.9g\n", rate_hz);
+  text += buffer;
+  std::string head;
+  for (const auto& marker : markers)
+    if (marker.role == MarkerRole::kHead) head += " " + marker.name;
+  if (!head.empty()) text += "# head:" + head + "\n";
+  for (const auto& comment : comments) text += "# " + comment + "\n";
+  text += "time_s";
+  for (const auto& marker : markers) {
+    for (const char* axis : {".x", ".y", ".z"}) text += s.separator + marker.name + axis;
   }
-  output.Commit();
+  text += "\n";
+  s.Write(text);
+}
+
+MarkerCsvWriter::~MarkerCsvWriter() = default;
+
+void MarkerCsvWriter::Add(double time_s, const Eigen::Ref<const Eigen::VectorXd>& positions) {
+  State& s = *state_;
+  assert(s.file != nullptr && "MarkerCsvWriter::Add after Close");
+  assert(static_cast<std::size_t>(positions.size()) == s.values && "MarkerCsvWriter::Add: wrong row size");
+  char buffer[64];
+  s.line.clear();
+  std::snprintf(buffer, sizeof buffer, "%.6f", time_s);
+  s.line += buffer;
+  for (Eigen::Index m = 0; m < positions.size() / 3; ++m) {
+    const bool present = positions.segment<3>(3 * m).allFinite();
+    for (int axis = 0; axis < 3; ++axis) {
+      s.line += s.separator;
+      if (!present) continue;
+      std::snprintf(buffer, sizeof buffer, "%.4f", positions[3 * m + axis]);
+      s.line += buffer;
+    }
+  }
+  s.line += '\n';
+  s.Write(s.line);
+}
+
+void MarkerCsvWriter::Close() {
+  State& s = *state_;
+  if (s.file == nullptr) return;
+  s.ok = (std::fclose(s.file) == 0) && s.ok;
+  s.file = nullptr;
+  if (!s.ok) throw InputError(s.path.string(), "", "write failed (disk full?)");
+}
+
+void MarkerCsvWriter::Commit() {
+  Close();
+  state_->output.Commit();
+}
+
+void WriteMarkerCsv(const std::filesystem::path& path, const MarkerTrack& track) {
+  assert(track.positions.cols() == 3 * track.marker_count() && "WriteMarkerCsv: positions do not match markers");
+  assert(track.rate_hz > 0 && "WriteMarkerCsv: rate must be positive");
+  MarkerCsvWriter writer(path, track.markers, track.rate_hz);
+  for (int f = 0; f < track.frame_count(); ++f) writer.Add(track.time_of_frame(f), track.positions.row(f).transpose());
+  writer.Commit();
 }
 
 }  // namespace viaface::corpus

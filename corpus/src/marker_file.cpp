@@ -4,8 +4,8 @@
 #include <cctype>
 #include <fstream>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/c3d.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/mocha_ema.h"
 #include "viaface/corpus/qualisys_tsv.h"

@@ -3,7 +3,7 @@
 #include <cassert>
 #include <cmath>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 

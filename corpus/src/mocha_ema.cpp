@@ -4,8 +4,8 @@
 #include <fstream>
 #include <limits>
 
-#include "viaface/corpus/error.h"
 #include "delimited_text.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

@@ -7,8 +7,8 @@
 #include <optional>
 #include <string_view>
 
-#include "viaface/corpus/error.h"
 #include "delimited_text.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

@@ -10,30 +10,15 @@
 #include <vector>
 
 #include "label_text.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
+#include "viaface/base/utf8.h"
 
 namespace viaface::corpus {
 namespace {
 
 constexpr double kToleranceS = 1e-9;
-
-void AppendUtf8(std::string& out, uint32_t code) {
-  if (code < 0x80) {
-    out += static_cast<char>(code);
-  } else if (code < 0x800) {
-    out += static_cast<char>(0xc0 | (code >> 6));
-    out += static_cast<char>(0x80 | (code & 0x3f));
-  } else if (code < 0x10000) {
-    out += static_cast<char>(0xe0 | (code >> 12));
-    out += static_cast<char>(0x80 | ((code >> 6) & 0x3f));
-    out += static_cast<char>(0x80 | (code & 0x3f));
-  } else {
-    out += static_cast<char>(0xf0 | (code >> 18));
-    out += static_cast<char>(0x80 | ((code >> 12) & 0x3f));
-    out += static_cast<char>(0x80 | ((code >> 6) & 0x3f));
-    out += static_cast<char>(0x80 | (code & 0x3f));
-  }
-}
 
 // UTF-16 (BOM given or detected) to UTF-8. `begin` skips the BOM.
 std::string DecodeUtf16(std::string_view bytes, size_t begin, bool big_endian, const std::string& name) {
@@ -60,7 +45,7 @@ std::string DecodeUtf16(std::string_view bytes, size_t begin, bool big_endian, c
     } else if (code == 0) {
       throw InputError(name, "byte " + std::to_string(i), "NUL character in UTF-16 text");
     }
-    AppendUtf8(out, code);
+    base::AppendUtf8(out, code);
   }
   return out;
 }
@@ -76,7 +61,7 @@ std::string DecodeText(std::string_view bytes, const std::string& name) {
   size_t begin = 0;
   if (bytes.size() >= 3 && byte(0) == 0xef && byte(1) == 0xbb && byte(2) == 0xbf) begin = 3;
   std::string_view text = bytes.substr(begin);
-  const size_t bad = detail::FindInvalidUtf8(text);
+  const size_t bad = base::FindInvalidUtf8(text, /*nul_is_invalid=*/true);
   if (bad != std::string_view::npos) {
     throw InputError(name, "line " + std::to_string(detail::LineOfOffset(text, bad)),
                      "not UTF-8 or UTF-16 text (invalid byte at offset " + std::to_string(bad + begin) + ")");
@@ -314,7 +299,7 @@ Labels ParseTextGrid(std::string_view bytes, const std::string& name) {
 }
 
 Labels ReadTextGrid(const std::filesystem::path& path) {
-  return ParseTextGrid(detail::ReadWholeFile(path), path.string());
+  return ParseTextGrid(base::ReadWholeFile(path), path.string());
 }
 
 std::string FormatTextGrid(const Labels& labels, const TextGridWriteOptions& options) {
@@ -377,7 +362,7 @@ std::string FormatTextGrid(const Labels& labels, const TextGridWriteOptions& opt
 }
 
 void WriteTextGrid(const std::filesystem::path& path, const Labels& labels, const TextGridWriteOptions& options) {
-  detail::WriteTextAtomically(path, FormatTextGrid(labels, options));
+  base::WriteFileAtomically(path, FormatTextGrid(labels, options));
 }
 
 }  // namespace viaface::corpus

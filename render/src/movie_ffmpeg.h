@@ -13,7 +13,7 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
-#include "viaface/render/render_error.h"
+#include "viaface/base/error.h"
 
 #include <filesystem>
 #include <memory>
@@ -28,15 +28,15 @@ inline std::string AvErrorText(int error) {
   return text;
 }
 
-/// RenderError "file: place: what: <FFmpeg's text>".
+/// InputError "file: place: what: <FFmpeg's text>".
 [[noreturn]] inline void ThrowAv(const std::filesystem::path& file, const std::string& place,
                                  const std::string& what, int error) {
-  throw RenderError(file.string() + ": " + place + ": " + what + ": " + AvErrorText(error));
+  throw InputError(file.string(), place, what + ": " + AvErrorText(error));
 }
 
 [[noreturn]] inline void Throw(const std::filesystem::path& file, const std::string& place,
                                const std::string& cause) {
-  throw RenderError(file.string() + ": " + place + ": " + cause);
+  throw InputError(file.string(), place, cause);
 }
 
 struct InputCloser { void operator()(AVFormatContext* c) const { avformat_close_input(&c); } };

@@ -16,9 +16,11 @@
 #include <exception>
 #include <fcntl.h>
 #include <mutex>
-#include <random>
+#include <optional>
 #include <thread>
 #include <unistd.h>
+
+#include "viaface/base/atomic_output_file.h"
 
 namespace viaface::render {
 
@@ -48,31 +50,6 @@ std::string Lower(std::string s) {
   return s;
 }
 
-// Creates an empty, new file ".<name>.tmp-XXXXXX" beside `path` (O_EXCL, so never an existing
-// one) and returns its path; permissions follow the umask like any other output.
-fs::path CreateTemporaryBeside(const fs::path& path) {
-  const fs::path dir = path.has_parent_path() ? path.parent_path() : fs::path(".");
-  static const char kChars[] = "abcdefghijklmnopqrstuvwxyz0123456789";
-  std::random_device device;
-  std::mt19937 random(device());
-  std::string prefix = ".";  // appended, not "." + name: GCC 12 warns wrongly on that (PR 105329)
-  prefix += path.filename().string();
-  prefix += ".tmp-";
-  for (int attempt = 0; attempt < 100; ++attempt) {
-    std::string name = prefix;
-    for (int i = 0; i < 6; ++i) name.push_back(kChars[random() % (sizeof kChars - 1)]);
-    fs::path candidate = dir / name;
-    int fd = ::open(candidate.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-    if (fd >= 0) {
-      ::close(fd);
-      return candidate;
-    }
-    if (errno != EEXIST)
-      Throw(path, "opening", "cannot create a temporary file in " + dir.string() + ": " + std::strerror(errno));
-  }
-  Throw(path, "opening", "cannot find a free temporary file name in " + dir.string());
-}
-
 struct QueueItem {
   bool is_frame = false;
   std::vector<std::uint8_t> rgb;  // width × height × 3, when is_frame
@@ -82,7 +59,8 @@ struct QueueItem {
 }  // namespace
 
 struct MovieWriter::State {
-  fs::path path, temp_path;
+  fs::path path;
+  std::optional<base::AtomicOutputFile> output;  // the temporary the muxer writes, renamed by Finish
   MovieOptions options;
   Container container = Container::kMp4;
 
@@ -134,11 +112,9 @@ struct MovieWriter::State {
   }
 
   void RemoveTemporary() {
-    if (finished || temp_path.empty()) return;
+    if (finished || !output) return;
     if (format != nullptr && format->pb != nullptr) avio_closep(&format->pb);
-    std::error_code ignored;
-    fs::remove(temp_path, ignored);
-    temp_path.clear();
+    output.reset();  // removes the temporary
   }
 
   std::string FramePlace(std::int64_t frame) const { return "frame " + std::to_string(frame); }
@@ -172,7 +148,7 @@ struct MovieWriter::State {
 
 void MovieWriter::State::Open() {
   // libx264 and the muxers log statistics at INFO on stderr; failures reach the caller as
-  // RenderError instead. Quieten them unless the program has chosen a level of its own.
+  // InputError instead. Quieten them unless the program has chosen a level of its own.
   static std::once_flag log_level_once;
   std::call_once(log_level_once, [] {
     if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_WARNING);
@@ -207,7 +183,8 @@ void MovieWriter::State::Open() {
       Throw(path, "options", "PCM audio cannot go in MP4; use .mkv or .mov, or AAC");
   }
 
-  temp_path = CreateTemporaryBeside(path);
+  output.emplace(path);
+  const fs::path& temp_path = output->temp_path();
   // The format comes from the final name; the URL is the temporary file, which the MP4
   // muxer reopens for reading when it moves the index to the front (faststart).
   int ret = avformat_alloc_output_context2(&format, nullptr, format_name, temp_path.c_str());
@@ -364,7 +341,7 @@ void MovieWriter::State::Drain(AVCodecContext* encoder, AVStream* stream, const 
     av_packet_rescale_ts(packet.get(), encoder->time_base, stream->time_base);
     packet->stream_index = stream->index;
     ret = av_interleaved_write_frame(format, packet.get());
-    if (ret < 0) ThrowAv(path, place, "writing a packet to " + temp_path.string(), ret);
+    if (ret < 0) ThrowAv(path, place, "writing a packet to " + output->temp_path().string(), ret);
     if (stream == video_stream) frames_written.fetch_add(1);
   }
 }
@@ -468,10 +445,8 @@ void MovieWriter::State::Close() {
   ret = av_write_trailer(format);
   if (ret < 0) ThrowAv(path, place, "av_write_trailer", ret);
   ret = avio_closep(&format->pb);
-  if (ret < 0) ThrowAv(path, place, "closing " + temp_path.string(), ret);
-  std::error_code error_code;
-  fs::rename(temp_path, path, error_code);
-  if (error_code) Throw(path, "finishing", "cannot rename " + temp_path.string() + " onto it: " + error_code.message());
+  if (ret < 0) ThrowAv(path, place, "closing " + output->temp_path().string(), ret);
+  output->Commit();
   finished = true;
 }
 
@@ -489,8 +464,8 @@ void MovieWriter::AddFrame(const Image& frame) {
   assert(!s.finish_called && "MovieWriter::AddFrame after Finish");
   if (frame.width != s.options.width || frame.height != s.options.height ||
       frame.rgb.size() != std::size_t(frame.width) * std::size_t(frame.height) * 3) {
-    auto failure = std::make_exception_ptr(RenderError(
-        s.path.string() + ": " + s.FramePlace(s.frames_added) + ": frame is " + std::to_string(frame.width) + "×" +
+    auto failure = std::make_exception_ptr(InputError(
+        s.path.string(), s.FramePlace(s.frames_added), "frame is " + std::to_string(frame.width) + "×" +
         std::to_string(frame.height) + " with " + std::to_string(frame.rgb.size()) + " bytes, the movie is " +
         std::to_string(s.options.width) + "×" + std::to_string(s.options.height) + " RGB"));
     s.Fail(failure);

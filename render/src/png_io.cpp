@@ -8,13 +8,11 @@ extern "C" {
 #include <libswscale/swscale.h>
 }
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
 #include <array>
 #include <cassert>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -24,7 +22,8 @@ extern "C" {
 #include <system_error>
 #include <vector>
 
-#include "viaface/render/render_error.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 
 namespace viaface::render {
 
@@ -39,7 +38,7 @@ std::string AvText(int error) {
 }
 
 [[noreturn]] void Fail(const std::filesystem::path& path, const std::string& place, const std::string& cause) {
-  throw RenderError(path.string() + ": " + place + ": " + cause);
+  throw InputError(path.string(), place, cause);
 }
 
 struct CodecContextFree {
@@ -99,34 +98,13 @@ void WritePng(const std::filesystem::path& path, const Image& image) {
   assert(image.rgb.size() == std::size_t(3) * image.width * image.height);
   const std::vector<std::uint8_t> bytes = EncodePng(path, image);
 
-  const std::filesystem::path folder = path.has_parent_path() ? path.parent_path() : std::filesystem::path(".");
-  std::string temp_name = ".";  // built by appending: GCC 12 gives a false -Wrestrict on a + chain
-  temp_name += path.filename().string();
-  temp_name += ".tmp-XXXXXX";
-  std::string temp = (folder / temp_name).string();
-  const int fd = ::mkstemp(temp.data());
-  if (fd < 0) Fail(path, "creating a temporary file in " + folder.string(), std::strerror(errno));
-  std::size_t written = 0;
-  int write_errno = 0;
-  while (written < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + written, bytes.size() - written);
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      write_errno = errno;
-      break;
-    }
-    written += std::size_t(n);
-  }
-  // mkstemp makes the file 0600; give it the permissions of any ordinary new file.
-  const mode_t mask = ::umask(0);
-  ::umask(mask);
-  ::fchmod(fd, 0666 & ~mask);
-  if (::close(fd) != 0 && write_errno == 0) write_errno = errno;
-  if (write_errno == 0 && std::rename(temp.c_str(), path.c_str()) != 0) write_errno = errno;
-  if (write_errno != 0) {
-    ::unlink(temp.c_str());
-    Fail(path, "byte " + std::to_string(written), std::strerror(write_errno));
-  }
+  base::AtomicOutputFile out(path);
+  std::FILE* file = std::fopen(out.temp_path().c_str(), "wb");
+  if (file == nullptr) Fail(path, "creating " + out.temp_path().string(), std::strerror(errno));
+  const bool written = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+  const int write_errno = written ? 0 : errno;
+  if (std::fclose(file) != 0 || !written) Fail(path, "writing", std::strerror(write_errno != 0 ? write_errno : errno));
+  out.Commit();
 }
 
 Image ReadPng(const std::filesystem::path& path) {

@@ -18,7 +18,7 @@
 #include <vector>
 
 #include "shaders.h"
-#include "viaface/render/render_error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::render {
 
@@ -59,7 +59,7 @@ std::string GlErrorName(GLenum error) {
 
 void CheckGl(const char* where) {
   const GLenum error = glGetError();
-  if (error != GL_NO_ERROR) throw RenderError(std::string("OpenGL: ") + where + ": " + GlErrorName(error));
+  if (error != GL_NO_ERROR) throw InputError(std::string("OpenGL: ") + where + ": " + GlErrorName(error));
 }
 
 GLuint CompileShader(GLenum type, const char* source, const char* name) {
@@ -72,7 +72,7 @@ GLuint CompileShader(GLenum type, const char* source, const char* name) {
     char log[2048] = {};
     glGetShaderInfoLog(shader, sizeof log, nullptr, log);
     glDeleteShader(shader);
-    throw RenderError(std::string("OpenGL: compiling the ") + name + " shader: " + log);
+    throw InputError(std::string("OpenGL: compiling the ") + name + " shader: " + log);
   }
   return shader;
 }
@@ -110,7 +110,7 @@ struct Renderer::State {
   void MakeCurrent() {
     if (OSMesaGetCurrentContext() == context) return;
     if (!OSMesaMakeCurrent(context, dummy_buffer.data(), GL_UNSIGNED_BYTE, 1, 1))
-      throw RenderError("OSMesa: OSMesaMakeCurrent failed");
+      throw InputError("OSMesa: OSMesaMakeCurrent failed");
   }
 
   void CreateContext() {
@@ -123,7 +123,7 @@ struct Renderer::State {
       if (context != nullptr) break;
     }
     if (context == nullptr)
-      throw RenderError(
+      throw InputError(
           "OSMesa: cannot create an OpenGL core-profile context (asked for 4.5, then 3.3); is libOSMesa "
           "(Mesa llvmpipe) installed, and is GALLIUM_DRIVER unset or 'llvmpipe'?");
     dummy_buffer.assign(4, 0);
@@ -131,7 +131,7 @@ struct Renderer::State {
     const auto* version = reinterpret_cast<const char*>(glGetString(GL_VERSION));
     const auto* renderer = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
     if (version == nullptr)
-      throw RenderError("OSMesa: the context answers no GL_VERSION (GL calls are not reaching it; is libGL linked?)");
+      throw InputError("OSMesa: the context answers no GL_VERSION (GL calls are not reaching it; is libGL linked?)");
     gl_description = std::string(version) + " / " + (renderer ? renderer : "?");
   }
 
@@ -149,7 +149,7 @@ struct Renderer::State {
     if (!ok) {
       char log[2048] = {};
       glGetProgramInfoLog(program, sizeof log, nullptr, log);
-      throw RenderError(std::string("OpenGL: linking the shader program: ") + log);
+      throw InputError(std::string("OpenGL: linking the shader program: ") + log);
     }
     auto location = [&](const char* name) { return glGetUniformLocation(program, name); };
     uniforms = {location("u_model_view"), location("u_normal_matrix"), location("u_projection"),
@@ -227,14 +227,14 @@ struct Renderer::State {
     glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
     glGetIntegerv(GL_MAX_SAMPLES, &max_samples);
     if (width > max_size || height > max_size)
-      throw RenderError("OpenGL: image size " + std::to_string(width) + "x" + std::to_string(height) +
+      throw InputError("OpenGL: image size " + std::to_string(width) + "x" + std::to_string(height) +
                         " exceeds the driver's limit of " + std::to_string(max_size));
     samples = std::clamp(options.samples, 1, std::max(1, max_samples));
 
     auto check_complete = [](const char* which) {
       const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
       if (status != GL_FRAMEBUFFER_COMPLETE)
-        throw RenderError(std::string("OpenGL: the ") + which + " framebuffer is incomplete (status " +
+        throw InputError(std::string("OpenGL: the ") + which + " framebuffer is incomplete (status " +
                           std::to_string(status) + ")");
     };
     glGenFramebuffers(1, &resolve_fbo);

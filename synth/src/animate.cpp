@@ -5,10 +5,10 @@
 #include <map>
 #include <set>
 
+#include "viaface/base/error.h"
 #include "viaface/corpus/absolute_orientation.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/head_motion.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/track_resampling.h"
@@ -41,7 +41,7 @@ std::pair<int, int> FrameRateAsRational(double fps) {
   return {static_cast<int>(std::lround(fps * 1000.0)), 1000};
 }
 
-FaceFrameRenderer::FaceFrameRenderer(const FaceModel& model, const render::RenderOptions& options)
+FaceFrameRenderer::FaceFrameRenderer(const face::FaceModel& model, const render::RenderOptions& options)
     : model_(model), renderer_(model.topology(), options), coeffs_(Eigen::VectorXd::Zero(model.component_count())) {
   renderer_.FrameCamera(model.RenderPositions(model.mean()));
 }
@@ -86,7 +86,7 @@ HeadMode ParseHeadMode(const std::string& text) {
   throw UsageError("--head '" + text + "': expected natural, fixed or scaled:K with K >= 0");
 }
 
-FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& input, const FaceModel& model, const AnimateOptions& options,
+FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& input, const face::FaceModel& model, const AnimateOptions& options,
                            const std::string& track_name) {
   if (input.frame_count() == 0) throw InputError(track_name, "", "the marker track has no frames");
   const auto& bindings = model.markers();
@@ -180,7 +180,7 @@ FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& input, const FaceModel& mo
   return drive;
 }
 
-AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
+AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& drive,
                               const std::optional<std::filesystem::path>& audio_path,
                               const std::filesystem::path& output, const AnimateOptions& options) {
   corpus::Audio audio;  // rate 0: no audio stream
@@ -188,7 +188,7 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
   return AnimateToMovie(model, drive, std::move(audio), audio_path ? audio_path->string() : "", output, options);
 }
 
-AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
+AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
                               const std::string& audio_name, const std::filesystem::path& output,
                               const AnimateOptions& options) {
   AnimateSummary summary;
@@ -241,8 +241,8 @@ AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, co
 }
 
 TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
-                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel* face,
-                            const std::vector<PhoneSegment>& phones, const std::vector<PhoneSegment>& words,
+                            const corpus::MarkerTrack& track, const std::string& track_name, const face::FaceModel* face,
+                            const std::vector<frontend::PhoneSegment>& phones, const std::vector<frontend::PhoneSegment>& words,
                             int output_rate_hz) {
   const FaceAcousticCorpusOptions options = CorpusOptionsOfModel(acoustic_model, face);
   FaceInputs inputs;
@@ -271,8 +271,8 @@ TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, 
   acoustics::ExcitationTrack excitation;
   if (!phones.empty()) {
     // Labels are on the track's clock; the inputs start at its first frame.
-    auto shifted = [&](const std::vector<PhoneSegment>& segments) {
-      std::vector<PhoneSegment> result = segments;
+    auto shifted = [&](const std::vector<frontend::PhoneSegment>& segments) {
+      std::vector<frontend::PhoneSegment> result = segments;
       for (auto& s : result) {
         s.start_s -= inputs.start_time_s;
         s.end_s -= inputs.start_time_s;
@@ -304,7 +304,7 @@ LabelSegments ReadLabelSegments(const std::filesystem::path& path) {
   return out;
 }
 
-void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s, const std::filesystem::path& output,
+void AnimateStill(const face::FaceModel& model, const FaceDrive& drive, double time_s, const std::filesystem::path& output,
                   const AnimateOptions& options) {
   const int frames = static_cast<int>(drive.face_markers.rows());
   const double duration = frames / drive.fps;

@@ -12,11 +12,12 @@
 #include <map>
 #include <set>
 
-#include "face_assets_files.h"
+#include "viaface/base/cached_artefact.h"
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/absolute_orientation.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/head_motion.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
@@ -109,7 +110,7 @@ Eigen::Matrix<double, 6, 1> PoseVector(const corpus::RigidTransform& pose) {
 
 // The head poses of one utterance (in the model's frame when the model has the track's head
 // markers), relative to their mean; empty when the track has fewer than 3 head markers.
-std::vector<corpus::RigidTransform> HeadPosesOf(const corpus::MarkerTrack& track, const FaceModel* model) {
+std::vector<corpus::RigidTransform> HeadPosesOf(const corpus::MarkerTrack& track, const face::FaceModel* model) {
   const auto head = track.IndicesWithRole(corpus::MarkerRole::kHead);
   if (head.size() < 3) return {};
   const corpus::HeadMotion motion = corpus::EstimateHeadMotion(track);
@@ -215,15 +216,6 @@ codex::CodexHeadMotion CollectHeadMotion(const corpus::Corpus& corpus, const std
 
 // ---------------------------------------------------------------------------------------------
 
-std::filesystem::path CacheBase() {
-  const char* env = std::getenv("VIAFACE_CACHE");
-  const char* xdg = std::getenv("XDG_CACHE_HOME");
-  const char* home = std::getenv("HOME");
-  if (env != nullptr && *env != '\0') return env;
-  if (xdg != nullptr && *xdg != '\0') return std::filesystem::path(xdg) / "viaface";
-  if (home != nullptr && *home != '\0') return std::filesystem::path(home) / ".cache" / "viaface";
-  throw InputError("", "", "cannot find a cache folder: set VIAFACE_CACHE, XDG_CACHE_HOME or HOME");
-}
 
 std::string FolderName(const std::filesystem::path& dir) {
   std::error_code error;
@@ -240,7 +232,7 @@ codex::TrainingUtterance LoadTrainingUtterance(const corpus::Corpus& corpus, int
   return LoadUtterance(corpus, index, options).training;
 }
 
-CodexTrainingOptions DefaultCodexTrainingOptions(const FaceModel& model) {
+CodexTrainingOptions DefaultCodexTrainingOptions(const face::FaceModel& model) {
   CodexTrainingOptions options;
   options.basis = codex::ChannelBasis::kFaceCoefficients;
   options.model = &model;
@@ -351,30 +343,34 @@ codex::Codex BuildCodexFromCorpus(const corpus::Corpus& corpus, const CodexTrain
   return result;
 }
 
-std::filesystem::path CodexCacheDir() { return CacheBase() / "codex"; }
+std::filesystem::path CodexCacheDir() { return base::CacheDir("codex"); }
 
-DefaultCodex EnsureDefaultCodex(const FaceModel& model, const std::string& language,
+DefaultCodex EnsureDefaultCodex(const face::FaceModel& model, const std::string& language,
                                 const std::function<void(const std::string& stage, int done, int total)>& progress) {
   if (language != "en" && language != "ja")
     throw UsageError("default codex: language '" + language + "': expected en or ja");
-  if (progress) progress("corpus", 0, 1);
-  const DefaultCorpus corpora = EnsureDefaultCorpus(model);
-  if (progress) progress("corpus", 1, 1);
+  DefaultCodex result;
+  const DefaultCorpus corpora = EnsureDefaultCorpusWithProgress(model, progress);
+  result.corpus_generated = corpora.generated;
   const std::filesystem::path corpus_dir = language == "en" ? corpora.en : corpora.ja;
 
   CodexTrainingOptions options = DefaultCodexTrainingOptions(model);
   const std::string key = std::string("viaface default codex\n") + corpora.root.filename().string() + "\n" +
                           language + "\n" + kCodexBuilderVersion + "\n" + std::to_string(codex::kCodexFileVersion) +
                           "\n" + FaceModelFingerprint(model) + "\n" + DescribeCodexTrainingOptions(options) + "\n";
-  DefaultCodex result;
-  result.path = CodexCacheDir() / ("default-" + language + "-" + detail::Sha256Hex(key).substr(0, 16) + ".codex");
-  if (std::filesystem::exists(result.path)) return result;
-
-  std::filesystem::create_directories(result.path.parent_path());
-  if (progress) options.build.progress = [&progress](int done, int total) { progress("codex", done, total); };
-  const codex::Codex built = BuildCodexFromCorpus(corpus::LoadCorpus(corpus_dir), options);
-  codex::WriteCodexFile(result.path, built);  // atomic; a racing process writes the same bytes
-  result.generated = true;
+  const std::filesystem::path path =
+      CodexCacheDir() / ("default-" + language + "-" + base::Sha256Hex(key).substr(0, 16) + ".codex");
+  base::CachedArtefactOptions cache_options;
+  if (progress) cache_options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
+  const base::CachedArtefact made = base::EnsureCachedArtefact(
+      path,
+      [&](const std::filesystem::path& temp) {
+        if (progress) options.build.progress = [&progress](int done, int total) { progress("codex", done, total); };
+        codex::WriteCodexFile(temp, BuildCodexFromCorpus(corpus::LoadCorpus(corpus_dir), options));
+      },
+      cache_options);
+  result.path = made.path;
+  result.generated = made.built;
   return result;
 }
 

@@ -15,18 +15,21 @@
 
 #include <Eigen/Geometry>
 
-#include "face_assets_files.h"
 #include "gesture_targets_table.h"
+#include "viaface/base/cached_artefact.h"
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
+#include "viaface/base/project_data.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/textgrid.h"
-#include "viaface/synth/espeak_speech.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/japanese_front_end.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/frontend/espeak_speech.h"
+#include "viaface/frontend/japanese_front_end.h"
 
 namespace viaface::synth {
 namespace {
@@ -57,32 +60,32 @@ std::uint64_t Mix(std::uint64_t x) {
 }
 
 struct SpokenUtterance {
-  Speech speech;  // phones in the gestural table's phone set; words with times
+  frontend::Speech speech;  // phones in the gestural table's phone set; words with times
 };
 
 SpokenUtterance SpeakEnglish(const ScriptSentence& sentence, double tempo) {
   SpokenUtterance out;
-  out.speech = SpeakWithFlite(sentence.text, tempo);
+  out.speech = frontend::SpeakWithFlite(sentence.text, tempo);
   return out;
 }
 
 SpokenUtterance SpeakJapanese(const ScriptSentence& sentence, double tempo) {
-  std::vector<Mora> morae;
+  std::vector<frontend::Mora> morae;
   try {
-    morae = ParseJapanese(sentence.text);
+    morae = frontend::ParseJapanese(sentence.text);
   } catch (const InputError& e) {
     throw InputError("script", "sentence " + sentence.id, e.what());
   }
-  EspeakOptions options;
+  frontend::EspeakOptions options;
   options.rate_wpm = static_cast<int>(std::lround(options.rate_wpm * tempo));
   SpokenUtterance out;
-  out.speech = SpeakJapaneseWithEspeak(morae, options).speech;
-  const std::vector<PhoneSegment>& phones = out.speech.phones;
+  out.speech = frontend::SpeakJapaneseWithEspeak(morae, options).speech;
+  const std::vector<frontend::PhoneSegment>& phones = out.speech.phones;
   // Times of each mora: walk the phones (pauses only where a pause mora is).
   std::vector<std::pair<double, double>> mora_times(morae.size());
   size_t p = 0;
   for (size_t m = 0; m < morae.size(); ++m) {
-    const Mora& mora = morae[m];
+    const frontend::Mora& mora = morae[m];
     if (mora.phonemes.size() == 1 && mora.phonemes[0] == ":") {
       mora_times[m] = m > 0 ? mora_times[m - 1] : std::pair{0.0, 0.0};
       continue;
@@ -98,7 +101,7 @@ SpokenUtterance SpeakJapanese(const ScriptSentence& sentence, double tempo) {
     p = std::min(p + mora.phonemes.size(), phones.size());
     mora_times[m] = {phones[first].start_s, phones[std::max(first, p - 1)].end_s};
   }
-  for (const JapaneseWord& word : JapaneseWords(sentence.text)) {
+  for (const frontend::JapaneseWord& word : frontend::JapaneseWords(sentence.text)) {
     if (word.mora_count <= 0 || word.first_mora + word.mora_count > static_cast<int>(morae.size())) continue;
     out.speech.words.push_back({word.text, mora_times[word.first_mora].first,
                                 mora_times[word.first_mora + word.mora_count - 1].second});
@@ -163,9 +166,9 @@ int AddDropouts(corpus::MarkerTrack& track, const SimulationOptions& options, Ra
   return count;
 }
 
-corpus::LabelTier TierOf(const std::string& name, const std::vector<PhoneSegment>& segments) {
+corpus::LabelTier TierOf(const std::string& name, const std::vector<frontend::PhoneSegment>& segments) {
   corpus::LabelTier tier{name, {}};
-  for (const PhoneSegment& s : segments)
+  for (const frontend::PhoneSegment& s : segments)
     if (s.end_s > s.start_s) tier.labels.push_back({s.start_s, s.end_s, s.phone});
   return tier;
 }
@@ -191,10 +194,10 @@ std::string OptionsKey(const SimulationOptions& o) {
 
 // What determines the simulated markers of a model: posture names, marker names and roles, and
 // the markers of every posture (markers are linear in the posture weights).
-std::string ModelKey(const FaceModel& model) {
+std::string ModelKey(const face::FaceModel& model) {
   std::ostringstream key;
   for (const std::string& name : model.posture_names()) key << name << " ";
-  for (const MarkerBinding& m : model.markers()) key << m.name << ":" << corpus::ToString(m.role) << " ";
+  for (const face::MarkerBinding& m : model.markers()) key << m.name << ":" << corpus::ToString(m.role) << " ";
   key << "\n";
   for (int j = 0; j < model.posture_count(); ++j) {
     const Eigen::VectorXd markers =
@@ -251,7 +254,7 @@ SimulationScript ReadSimulationScript(const std::filesystem::path& path, const s
   return script;
 }
 
-SimulationSummary SimulateCorpus(const FaceModel& model, const SimulationScript& script,
+SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationScript& script,
                                  const std::filesystem::path& out_dir, const SimulationOptions& options) {
   assert(options.repetitions >= 1 && options.rate_hz > 0);
   std::vector<const ScriptSentence*> chosen;
@@ -279,7 +282,7 @@ SimulationSummary SimulateCorpus(const FaceModel& model, const SimulationScript&
   corpus::CorpusManifest manifest;
   manifest.speaker = options.speaker;
   manifest.language = language;
-  for (const MarkerBinding& m : model.markers()) manifest.markers.push_back({m.name, m.role});
+  for (const face::MarkerBinding& m : model.markers()) manifest.markers.push_back({m.name, m.role});
   manifest.units = "mm";
   manifest.marker_rate_hz = options.rate_hz;
   manifest.provenance.kind = corpus::ProvenanceKind::kSimulated;
@@ -307,7 +310,7 @@ SimulationSummary SimulateCorpus(const FaceModel& model, const SimulationScript&
       // Speaker variability: per-repetition offsets of every phone's posture weights (sum 0).
       GestureVariation variation;
       std::set<std::string> phone_set;
-      for (const PhoneSegment& p : spoken.speech.phones) phone_set.insert(p.phone);
+      for (const frontend::PhoneSegment& p : spoken.speech.phones) phone_set.insert(p.phone);
       for (const std::string& phone : phone_set) {  // std::set: a fixed order, so a fixed stream
         Eigen::VectorXd offset(model.posture_count());
         for (int k = 0; k < offset.size(); ++k) offset[k] = options.target_jitter * random.Normal();
@@ -354,63 +357,53 @@ SimulationSummary SimulateCorpus(const FaceModel& model, const SimulationScript&
   return summary;
 }
 
-std::filesystem::path DefaultScriptDir() { return ProjectDataDir() / "corpus"; }
+std::filesystem::path DefaultScriptDir() { return base::ProjectDataDir() / "corpus"; }
 
-DefaultCorpus EnsureDefaultCorpus(const FaceModel& model, const DefaultCorpusOptions& options) {
-  std::filesystem::path cache = options.cache_dir;
-  if (cache.empty()) {
-    const char* env = std::getenv("VIAFACE_CACHE");
-    const char* xdg = std::getenv("XDG_CACHE_HOME");
-    const char* home = std::getenv("HOME");
-    if (env != nullptr && *env != '\0') cache = std::filesystem::path(env) / "corpus";
-    else if (xdg != nullptr && *xdg != '\0') cache = std::filesystem::path(xdg) / "viaface" / "corpus";
-    else if (home != nullptr && *home != '\0') cache = std::filesystem::path(home) / ".cache" / "viaface" / "corpus";
-    else throw InputError("", "", "cannot find a cache folder: set VIAFACE_CACHE, XDG_CACHE_HOME or HOME");
-  }
+DefaultCorpus EnsureDefaultCorpus(const face::FaceModel& model, const DefaultCorpusOptions& options) {
+  const std::filesystem::path cache = options.cache_dir.empty() ? base::CacheDir("corpus") : options.cache_dir;
   const std::filesystem::path scripts = options.script_dir.empty() ? DefaultScriptDir() : options.script_dir;
   const std::vector<std::string>& languages = options.simulation.languages;
   const bool want_en = std::find(languages.begin(), languages.end(), "en") != languages.end();
   const bool want_ja = std::find(languages.begin(), languages.end(), "ja") != languages.end();
   std::string key = std::string("viaface default corpus ") + kCorpusSimulatorVersion + "\n" +
                     OptionsKey(options.simulation) + kGestureTargetsText + ModelKey(model);
-  if (want_en) key += "en\n" + detail::ReadWholeFile(scripts / "script_en.txt");
-  if (want_ja) key += "ja\n" + detail::ReadWholeFile(scripts / "script_ja.txt");
+  if (want_en) key += "en\n" + base::ReadWholeFile(scripts / "script_en.txt");
+  if (want_ja) key += "ja\n" + base::ReadWholeFile(scripts / "script_ja.txt");
   DefaultCorpus result;
-  result.root = cache / ("default-" + detail::Sha256Hex(key).substr(0, 16));
+  result.root = cache / ("default-" + base::Sha256Hex(key).substr(0, 16));
   if (want_en) result.en = result.root / "en";
   if (want_ja) result.ja = result.root / "ja";
-  if (std::filesystem::exists(result.root / "complete")) return result;
 
-  // Generate into a private folder beside the final one, then rename it into place.
-  std::filesystem::create_directories(cache);
-  const std::filesystem::path temp =
-      cache / (".tmp-" + result.root.filename().string() + "-" + std::to_string(::getpid()));
-  std::filesystem::remove_all(temp);
-  try {
-    for (const std::string language : {"en", "ja"}) {
-      if ((language == "en" && !want_en) || (language == "ja" && !want_ja)) continue;
-      SimulationOptions simulation = options.simulation;
-      simulation.languages = {language};
-      const SimulationScript script = ReadSimulationScript(scripts / ("script_" + language + ".txt"), language);
-      SimulateCorpus(model, script, temp / language, simulation);
-    }
-    std::ofstream(temp / "complete") << key.substr(0, key.find('\n')) << "\n";
-    std::error_code error;
-    std::filesystem::rename(temp, result.root, error);
-    if (error) {
-      std::filesystem::remove_all(temp);
-      // Another process may have finished first; its corpus is as good as ours.
-      if (!std::filesystem::exists(result.root / "complete"))
-        throw InputError(result.root.string(), "", "cannot move the generated corpus into place: " + error.message());
-      return result;
-    }
-  } catch (...) {
-    std::error_code ignored;
-    std::filesystem::remove_all(temp, ignored);
-    throw;
-  }
-  result.generated = true;
+  base::CachedArtefactOptions cache_options;
+  cache_options.shape = base::ArtefactShape::kFolder;
+  cache_options.on_wait = options.on_wait;
+  const base::CachedArtefact made = base::EnsureCachedArtefact(
+      result.root,
+      [&](const std::filesystem::path& temp) {
+        for (const std::string language : {"en", "ja"}) {
+          if ((language == "en" && !want_en) || (language == "ja" && !want_ja)) continue;
+          SimulationOptions simulation = options.simulation;
+          simulation.languages = {language};
+          const SimulationScript script = ReadSimulationScript(scripts / ("script_" + language + ".txt"), language);
+          SimulateCorpus(model, script, temp / language, simulation);
+        }
+        std::ofstream(temp / "complete") << key.substr(0, key.find('\n')) << "\n";
+      },
+      cache_options);
+  result.generated = made.built;
   return result;
+}
+
+DefaultCorpus EnsureDefaultCorpusWithProgress(
+    const face::FaceModel& model, const std::function<void(const std::string& stage, int done, int total)>& progress) {
+  DefaultCorpusOptions options;
+  if (progress) {
+    progress("corpus", 0, 1);
+    options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
+  }
+  DefaultCorpus corpus = EnsureDefaultCorpus(model, options);
+  if (progress) progress("corpus", 1, 1);
+  return corpus;
 }
 
 }  // namespace viaface::synth

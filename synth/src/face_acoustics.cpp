@@ -10,9 +10,10 @@
 #include <set>
 #include <sstream>
 
-#include "face_assets_files.h"
+#include "viaface/base/cached_artefact.h"
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/corpus_stats.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/track_resampling.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
@@ -384,7 +385,7 @@ FaceAcousticTrainingResult TrainFaceAcoustics(const corpus::Corpus& corpus, cons
   return result;
 }
 
-FaceAcousticCorpusOptions CorpusOptionsOfModel(const acoustics::FaceAcousticModel& model, const FaceModel* face) {
+FaceAcousticCorpusOptions CorpusOptionsOfModel(const acoustics::FaceAcousticModel& model, const face::FaceModel* face) {
   const json meta = Metadata(model, "model");
   FaceAcousticCorpusOptions options;
   options.inputs.basis = FaceAcousticBasisFromString(meta.value("basis", std::string("markers")));
@@ -447,7 +448,7 @@ void CheckModelInputs(const acoustics::FaceAcousticModel& model, const std::vect
 }
 
 acoustics::VarianceExplained EvaluateFaceAcoustics(const acoustics::FaceAcousticModel& model, const corpus::Corpus& corpus,
-                                                   const std::vector<std::string>& ids, bool all, const FaceModel* face,
+                                                   const std::vector<std::string>& ids, bool all, const face::FaceModel* face,
                                                    int* utterances) {
   const json meta = Metadata(model, "model");
   const FaceAcousticCorpusOptions options = CorpusOptionsOfModel(model, face);
@@ -479,7 +480,7 @@ acoustics::VarianceExplained EvaluateFaceAcoustics(const acoustics::FaceAcoustic
   return acoustics::EvaluatePrediction(predicted, actual, model.output_names());
 }
 
-std::vector<std::string> FaceMarkerInputNames(const FaceModel& model) {
+std::vector<std::string> FaceMarkerInputNames(const face::FaceModel& model) {
   std::vector<std::string> names;
   for (const auto& m : FaceMarkerNames(model))
     for (const char* axis : {".x", ".y", ".z"}) names.push_back(m + axis);
@@ -570,8 +571,8 @@ double PhoneVoicing(const std::string& phone, const std::string& language, doubl
   return 0;  // p t k f th s sh ch hh and anything unknown
 }
 
-acoustics::ExcitationTrack ExcitationFromPhones(const std::vector<PhoneSegment>& phones, const std::string& language,
-                                                const std::vector<PhoneSegment>& words, int frame_count, double fps,
+acoustics::ExcitationTrack ExcitationFromPhones(const std::vector<frontend::PhoneSegment>& phones, const std::string& language,
+                                                const std::vector<frontend::PhoneSegment>& words, int frame_count, double fps,
                                                 const ExcitationOptions& options) {
   if (!(fps > 0)) throw InputError("excitation", "", "frame rate must be > 0");
   acoustics::ExcitationTrack track;
@@ -602,7 +603,7 @@ acoustics::ExcitationTrack ExcitationFromPhones(const std::vector<PhoneSegment>&
   }
   // Accent commands: the first vowel of each content word, else every 3rd vowel.
   std::vector<acoustics::AccentCommand> accents;
-  auto accent_on = [&](const PhoneSegment& v) {
+  auto accent_on = [&](const frontend::PhoneSegment& v) {
     accents.push_back({std::max(0.0, v.start_s - options.accent_lead_s), v.end_s});
   };
   if (!words.empty() && language != "ja") {
@@ -658,7 +659,7 @@ acoustics::ExcitationTrack ExcitationFromPitch(const acoustics::PitchTrack& pitc
   return track;
 }
 
-FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const FaceModel& model) {
+FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const face::FaceModel& model) {
   FaceAcousticCorpusOptions options;
   options.inputs.basis = FaceAcousticBasis::kMarkers;
   options.inputs.model = &model;
@@ -694,27 +695,31 @@ std::string DescribeOptions(const FaceAcousticCorpusOptions& o) {
 }
 }  // namespace
 
-DefaultAcousticModel EnsureDefaultAcousticModel(const FaceModel& model, const std::string& language,
+DefaultAcousticModel EnsureDefaultAcousticModel(const face::FaceModel& model, const std::string& language,
                                                 const std::function<void(const std::string&, int, int)>& progress) {
   if (language != "en" && language != "ja")
     throw UsageError("default acoustic model: language '" + language + "': expected en or ja");
-  if (progress) progress("corpus", 0, 1);
-  const DefaultCorpus corpora = EnsureDefaultCorpus(model);
-  if (progress) progress("corpus", 1, 1);
+  DefaultAcousticModel result;
+  const DefaultCorpus corpora = EnsureDefaultCorpusWithProgress(model, progress);
+  result.corpus_generated = corpora.generated;
   const std::filesystem::path corpus_dir = language == "en" ? corpora.en : corpora.ja;
   FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(model);
   const std::string key = std::string("viaface default acoustic model\n") + corpora.root.filename().string() + "\n" +
                           language + "\n" + kFaceAcousticsBuilderVersion + "\n" + FaceModelFingerprint(model) + "\n" +
                           DescribeOptions(options) + "\n";
-  DefaultAcousticModel result;
-  result.path = CodexCacheDir().parent_path() / "acoustics" /
-                ("default-" + language + "-" + detail::Sha256Hex(key).substr(0, 16) + ".acm");
-  if (std::filesystem::exists(result.path)) return result;
-  std::filesystem::create_directories(result.path.parent_path());
-  options.progress = progress;
-  const FaceAcousticTrainingResult trained = TrainFaceAcoustics(corpus::LoadCorpus(corpus_dir), options);
-  trained.model.Save(result.path);  // atomic; a racing process writes the same bytes
-  result.generated = true;
+  const std::filesystem::path path =
+      base::CacheDir("acoustics") / ("default-" + language + "-" + base::Sha256Hex(key).substr(0, 16) + ".acm");
+  base::CachedArtefactOptions cache_options;
+  if (progress) cache_options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
+  const base::CachedArtefact made = base::EnsureCachedArtefact(
+      path,
+      [&](const std::filesystem::path& temp) {
+        options.progress = progress;
+        TrainFaceAcoustics(corpus::LoadCorpus(corpus_dir), options).model.Save(temp);
+      },
+      cache_options);
+  result.path = made.path;
+  result.generated = made.built;
   return result;
 }
 

@@ -9,7 +9,7 @@
 #include <sstream>
 
 #include "gesture_targets_table.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::synth {
 namespace {
@@ -106,7 +106,7 @@ GestureTable DefaultGestureTable() {
 }
 
 Eigen::MatrixXd GesturePostureWeights(const std::vector<std::string>& posture_names, const GestureTable& table,
-                                      const std::vector<PhoneSegment>& phones, const GesturalModelOptions& options,
+                                      const std::vector<frontend::PhoneSegment>& phones, const GesturalModelOptions& options,
                                       const GestureVariation& variation) {
   assert(!phones.empty() && options.rate_hz > 0 && options.time_constant_s > 0 && options.integration_step_s > 0);
   const int k = static_cast<int>(posture_names.size());
@@ -177,8 +177,8 @@ Eigen::VectorXd LipAperture(const corpus::MarkerTrack& track) {
   return aperture;
 }
 
-corpus::MarkerTrack AnimateGestures(const FaceModel& model, const GestureTable& table,
-                                    const std::vector<PhoneSegment>& phones, const GesturalModelOptions& options,
+corpus::MarkerTrack AnimateGestures(const face::FaceModel& model, const GestureTable& table,
+                                    const std::vector<frontend::PhoneSegment>& phones, const GesturalModelOptions& options,
                                     const GestureVariation& variation, GestureSummary* summary) {
   const std::vector<std::string>& names = model.posture_names();
   const int k = model.posture_count();
@@ -202,7 +202,7 @@ corpus::MarkerTrack AnimateGestures(const FaceModel& model, const GestureTable& 
   Eigen::MatrixXd weights = GesturePostureWeights(names, table, phones, options, variation);
   const int frames = static_cast<int>(weights.rows());
   GestureSummary local;
-  for (const PhoneSegment& phone : phones) {
+  for (const frontend::PhoneSegment& phone : phones) {
     const ArticulatoryTarget& target = table.Find(phone.phone);
     if (!target.bilabial) continue;
     ++local.bilabial_phones;
@@ -237,9 +237,9 @@ corpus::MarkerTrack AnimateGestures(const FaceModel& model, const GestureTable& 
 
   corpus::MarkerTrack track;
   track.rate_hz = options.rate_hz;
-  for (const MarkerBinding& binding : model.markers()) track.markers.push_back({binding.name, binding.role});
+  for (const face::MarkerBinding& binding : model.markers()) track.markers.push_back({binding.name, binding.role});
   track.positions = weights * posture_markers.transpose();  // F × 3M
-  for (const PhoneSegment& phone : phones) {
+  for (const frontend::PhoneSegment& phone : phones) {
     if (!table.Find(phone.phone).bilabial) continue;
     const double goal_mm = aperture(TargetWeights(table.Find(phone.phone), names));
     int first = static_cast<int>(std::ceil(phone.start_s * options.rate_hz));

@@ -1,6 +1,7 @@
 // `viaface say`: text → phones → codex units → minimum-jerk markers → face → movie, chunk by
 // chunk. What is kept across chunks is small (phone and word labels, via points); frames,
 // audio and trajectories live for one chunk only, so memory stays bounded for any text.
+
 #include "viaface/synth/say.h"
 
 #include <algorithm>
@@ -15,18 +16,21 @@
 #include <memory>
 #include <optional>
 
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
 #include "viaface/codex/phone_classes.h"
 #include "viaface/codex/viapoint_encoder.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/atomic_output_file.h"
-#include "viaface/corpus/error.h"
+#include "viaface/corpus/audio.h"
 #include "viaface/corpus/head_motion.h"
 #include "viaface/corpus/labels.h"
+#include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/rigid_transform.h"
 #include "viaface/corpus/textgrid.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/synth/face_acoustics.h"
+#include "viaface/synth/phone_mapping.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::synth {
@@ -53,157 +57,6 @@ bool HasSpeakableCharacter(std::string_view text) {
     if (c >= 0x80 || std::isalnum(c)) return true;
   return false;
 }
-
-// A RIFF/WAVE file written as it goes (mono, 16-bit PCM): the header's two sizes are patched
-// when it is closed, so a long text never holds its audio whole. corpus::WriteWav takes a
-// whole Audio, and libsndfile is private to the corpus library.
-class StreamingWav {
- public:
-  StreamingWav(const std::filesystem::path& path, int rate_hz) : out_(path), rate_hz_(rate_hz) {
-    file_ = std::fopen(out_.temp_path().c_str(), "wb");
-    if (file_ == nullptr)
-      throw InputError(path.string(), "", "cannot create temporary file '" + out_.temp_path().string() + "'");
-    WriteHeader(0);
-  }
-  ~StreamingWav() {
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  StreamingWav(const StreamingWav&) = delete;
-  StreamingWav& operator=(const StreamingWav&) = delete;
-
-  void Add(const float* samples, std::size_t count) {
-    buffer_.resize(2 * count);
-    for (std::size_t i = 0; i < count; ++i) {
-      const float x = std::clamp(samples[i], -1.0f, 1.0f);
-      const auto v = static_cast<std::int16_t>(std::lrint(x * 32767.0f));
-      buffer_[2 * i] = static_cast<unsigned char>(v & 0xff);
-      buffer_[2 * i + 1] = static_cast<unsigned char>((static_cast<std::uint16_t>(v) >> 8) & 0xff);
-    }
-    ok_ = ok_ && std::fwrite(buffer_.data(), 1, buffer_.size(), file_) == buffer_.size();
-    samples_ += count;
-  }
-  /// Patches the sizes and closes the temporary file (not yet renamed).
-  void Close() {
-    ok_ = ok_ && std::fseek(file_, 0, SEEK_SET) == 0;
-    if (ok_) WriteHeader(samples_);
-    ok_ = (std::fclose(file_) == 0) && ok_;
-    file_ = nullptr;
-    if (!ok_) throw InputError(out_.final_path().string(), "", "write failed (disk full?)");
-  }
-  void Commit() { out_.Commit(); }
-
- private:
-  void WriteHeader(std::uint64_t samples) {
-    // A RIFF chunk size is 32 bits: past 4 GiB (about 37 hours at 16 kHz) the sizes saturate.
-    const auto data = static_cast<std::uint32_t>(std::min<std::uint64_t>(2 * samples, 0xffffffffu - 36));
-    unsigned char h[44];
-    auto put32 = [&](int at, std::uint32_t v) {
-      for (int b = 0; b < 4; ++b) h[at + b] = static_cast<unsigned char>((v >> (8 * b)) & 0xff);
-    };
-    auto put16 = [&](int at, std::uint16_t v) {
-      h[at] = static_cast<unsigned char>(v & 0xff);
-      h[at + 1] = static_cast<unsigned char>(v >> 8);
-    };
-    std::copy_n("RIFF", 4, h);
-    put32(4, 36 + data);
-    std::copy_n("WAVEfmt ", 8, h + 8);
-    put32(16, 16);                                  // fmt chunk size
-    put16(20, 1);                                   // PCM
-    put16(22, 1);                                   // mono
-    put32(24, static_cast<std::uint32_t>(rate_hz_));
-    put32(28, static_cast<std::uint32_t>(rate_hz_) * 2);  // bytes per second
-    put16(32, 2);                                   // block align
-    put16(34, 16);                                  // bits per sample
-    std::copy_n("data", 4, h + 36);
-    put32(40, data);
-    ok_ = ok_ && std::fwrite(h, 1, sizeof h, file_) == sizeof h;
-  }
-
-  corpus::AtomicOutputFile out_;
-  std::FILE* file_ = nullptr;
-  int rate_hz_;
-  std::uint64_t samples_ = 0;
-  bool ok_ = true;
-  std::vector<unsigned char> buffer_;
-};
-
-// The face markers as a viaface marker CSV (corpus/marker_csv.h), row by row: the layout and
-// number formats of WriteMarkerCsv, so ReadMarkerFile and `viaface animate --markers` read it.
-class StreamingMarkerCsv {
- public:
-  StreamingMarkerCsv(const std::filesystem::path& path, const std::vector<std::string>& names, double rate_hz)
-      : out_(path), rate_hz_(rate_hz) {
-    file_ = std::fopen(out_.temp_path().c_str(), "wb");
-    if (file_ == nullptr)
-      throw InputError(path.string(), "", "cannot create temporary file '" + out_.temp_path().string() + "'");
-    std::string text = "# viaface-markers 1\n# units: mm\n";
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "# rate_hz: %.9g\n", rate_hz);
-    text += buffer;
-    text += "# made by viaface say: face markers in the face model's frame, head fixed\n";
-    text += "time_s";
-    for (const auto& name : names)
-      for (const char* axis : {".x", ".y", ".z"}) text += "," + name + axis;
-    text += "\n";
-    Write(text);
-  }
-  ~StreamingMarkerCsv() {
-    if (file_ != nullptr) std::fclose(file_);
-  }
-  StreamingMarkerCsv(const StreamingMarkerCsv&) = delete;
-  StreamingMarkerCsv& operator=(const StreamingMarkerCsv&) = delete;
-
-  /// Frame `frame` of the whole movie (time frame / rate), 3M values, NaN triples as gaps.
-  void Add(long frame, const Eigen::VectorXd& markers) {
-    line_.clear();
-    char buffer[64];
-    std::snprintf(buffer, sizeof buffer, "%.6f", frame / rate_hz_);
-    line_ += buffer;
-    for (Eigen::Index m = 0; m < markers.size() / 3; ++m) {
-      const bool present = markers.segment<3>(3 * m).allFinite();
-      for (int axis = 0; axis < 3; ++axis) {
-        line_ += ',';
-        if (!present) continue;
-        std::snprintf(buffer, sizeof buffer, "%.4f", markers[3 * m + axis]);
-        line_ += buffer;
-      }
-    }
-    line_ += '\n';
-    Write(line_);
-  }
-  void Close() {
-    ok_ = (std::fclose(file_) == 0) && ok_;
-    file_ = nullptr;
-    if (!ok_) throw InputError(out_.final_path().string(), "", "write failed (disk full?)");
-  }
-  void Commit() { out_.Commit(); }
-
- private:
-  void Write(const std::string& text) { ok_ = ok_ && std::fwrite(text.data(), 1, text.size(), file_) == text.size(); }
-
-  corpus::AtomicOutputFile out_;
-  std::FILE* file_ = nullptr;
-  double rate_hz_;
-  bool ok_ = true;
-  std::string line_;
-};
-
-// Bytes made in memory (TextGrid, .vpt) put into a temporary file now and renamed with the rest.
-class PendingFile {
- public:
-  PendingFile(const std::filesystem::path& path, std::string_view bytes) : out_(path) {
-    std::FILE* file = std::fopen(out_.temp_path().c_str(), "wb");
-    if (file == nullptr)
-      throw InputError(path.string(), "", "cannot create temporary file '" + out_.temp_path().string() + "'");
-    bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
-    ok = (std::fclose(file) == 0) && ok;
-    if (!ok) throw InputError(path.string(), "", "write failed (disk full?)");
-  }
-  void Commit() { out_.Commit(); }
-
- private:
-  corpus::AtomicOutputFile out_;
-};
 
 // The via points of every chunk, concatenated on the movie's clock, in small form: the one
 // via-point sequence of the whole movie. Each chunk is sampled from the spline through its own
@@ -370,7 +223,7 @@ SayAudio SayAudioFromString(std::string_view text) {
   throw UsageError("--audio '" + std::string(text) + "': expected tts, face or none");
 }
 
-MarkerRetarget RetargetToModel(const codex::Codex& codex, const FaceModel& model, const std::string& codex_name) {
+MarkerRetarget RetargetToModel(const codex::Codex& codex, const face::FaceModel& model, const std::string& codex_name) {
   const codex::CodexChannels& ch = codex.channels();
   MarkerRetarget r;
   r.names = FaceMarkerNames(model);
@@ -574,7 +427,7 @@ ClosureSummary EnforceBilabialClosure(const codex::Codex& codex, const std::vect
 
 PhoneTrajectory SynthesiseTrajectory(const codex::Codex& codex, const std::vector<codex::TargetPhone>& phones,
                                      double fps, const codex::SelectionOptions& selection,
-                                     const FaceModel* retarget_to, bool close_bilabials) {
+                                     const face::FaceModel* retarget_to, bool close_bilabials) {
   if (phones.empty()) throw InputError("unit selection", "", "no phones to synthesise");
   PhoneTrajectory result;
   result.selection = codex::SelectUnits(codex, phones, selection);
@@ -602,7 +455,7 @@ PhoneTrajectory SynthesiseTrajectory(const codex::Codex& codex, const std::vecto
   return result;
 }
 
-SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
+SaySummary SayToMovie(const face::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                       const std::string& text, const std::filesystem::path& output, const SayOptions& options) {
   if (options.audio == SayAudio::kFace && options.acoustic_model == nullptr)
     throw UsageError("--audio face needs a face-to-acoustics model");
@@ -618,16 +471,16 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   std::vector<std::string> chunks;
   std::vector<long> chunk_frames;  // estimated
   {
-    FrontEndOptions quick = options.front_end;
+    frontend::FrontEndOptions quick = options.front_end;
     quick.waveform = false;
-    const std::vector<std::string> pieces = SplitIntoChunks(text, options.chunk_words);
+    const std::vector<std::string> pieces = frontend::SplitIntoChunks(text, options.chunk_words);
     for (std::size_t k = 0; k < pieces.size(); ++k) {
       if (!HasSpeakableCharacter(pieces[k])) {
         ++summary.skipped_chunks;
         summary.notes.push_back("skipped chunk " + std::to_string(k + 1) + " (punctuation only): " + Quoted(pieces[k]));
         continue;
       }
-      const SpokenChunk spoken = SpeakChunk(pieces[k], options.language, quick);
+      const frontend::SpokenChunk spoken = frontend::SpeakChunk(pieces[k], options.language, quick);
       chunks.push_back(pieces[k]);
       chunk_frames.push_back(spoken.phones.empty() ? 0 : std::lround(spoken.phones.back().end_s * options.fps));
     }
@@ -679,9 +532,9 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   }
 
   // 3. The first chunk's speech gives the audio rate the writer needs.
-  FrontEndOptions speak = options.front_end;
+  frontend::FrontEndOptions speak = options.front_end;
   speak.waveform = options.audio == SayAudio::kTts;
-  std::optional<SpokenChunk> next = SpeakChunk(chunks[0], options.language, speak);
+  std::optional<frontend::SpokenChunk> next = frontend::SpeakChunk(chunks[0], options.language, speak);
   int audio_rate = face_audio ? options.face_audio_rate_hz : 0;
   if (speak.waveform) {
     if (!next->audio || next->audio->rate_hz <= 0)
@@ -698,10 +551,16 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   movie.crf = options.crf;
   movie.audio_rate_hz = audio_rate;
   render::MovieWriter writer(output, movie);
-  std::unique_ptr<StreamingWav> wav;
-  std::unique_ptr<StreamingMarkerCsv> csv;
-  if (!options.also.wav.empty()) wav = std::make_unique<StreamingWav>(options.also.wav, audio_rate);
-  if (!options.also.csv.empty()) csv = std::make_unique<StreamingMarkerCsv>(options.also.csv, retarget.names, options.fps);
+  std::unique_ptr<corpus::AudioWriter> wav;
+  std::unique_ptr<corpus::MarkerCsvWriter> csv;
+  if (!options.also.wav.empty()) wav = std::make_unique<corpus::AudioWriter>(options.also.wav, audio_rate);
+  if (!options.also.csv.empty()) {
+    std::vector<corpus::MarkerInfo> markers;
+    for (const auto& name : retarget.names) markers.push_back({name, corpus::MarkerRole::kFace});
+    csv = std::make_unique<corpus::MarkerCsvWriter>(
+        options.also.csv, markers, options.fps,
+        std::vector<std::string>{"made by viaface say: face markers in the face model's frame, head fixed"});
+  }
 
   FaceFrameRenderer renderer(model, options.render);
   corpus::LabelTier phone_tier{"phones", {}}, word_tier{"words", {}};
@@ -715,13 +574,13 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   // count so far / fps) and lasts round(duration · fps) frames.
   struct Planned {
     int index = 0;
-    SpokenChunk spoken;
+    frontend::SpokenChunk spoken;
     std::vector<codex::TargetPhone> targets;
     codex::Selection selection;
     long first_frame = 0;
     int frames = 0;
   };
-  auto plan = [&](int k, SpokenChunk spoken, long first_frame) {
+  auto plan = [&](int k, frontend::SpokenChunk spoken, long first_frame) {
     Planned p;
     p.index = k;
     p.first_frame = first_frame;
@@ -745,9 +604,9 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
     return p;
   };
   // Chunks without phones (the front end's choice) are passed over.
-  auto speak_from = [&](int k) -> std::optional<std::pair<int, SpokenChunk>> {
+  auto speak_from = [&](int k) -> std::optional<std::pair<int, frontend::SpokenChunk>> {
     for (; k < total_chunks; ++k) {
-      SpokenChunk spoken = k == 0 ? std::move(*next) : SpeakChunk(chunks[k], options.language, speak);
+      frontend::SpokenChunk spoken = k == 0 ? std::move(*next) : frontend::SpeakChunk(chunks[k], options.language, speak);
       if (!spoken.phones.empty()) return std::make_pair(k, std::move(spoken));
     }
     return std::nullopt;
@@ -759,7 +618,7 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   if (auto first = speak_from(0)) current = plan(first->first, std::move(first->second), 0);
   // Speech of the chunk after `following`, made on a second thread while `current` renders: the
   // speech synthesiser is the slowest part after rendering, and only that thread uses it then.
-  using SpokenAhead = std::optional<std::pair<int, SpokenChunk>>;
+  using SpokenAhead = std::optional<std::pair<int, frontend::SpokenChunk>>;
   std::future<SpokenAhead> ahead;
   if (current) ahead = std::async(std::launch::async, speak_from, current->index + 1);
   while (current) {
@@ -820,7 +679,7 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
     for (int f = 0; f < frames; ++f) {
       const Eigen::VectorXd row = markers.row(f).transpose();
       writer.AddFrame(renderer.Render(row, head.Pose(frames_done + f)));
-      if (csv) csv->Add(frames_done + f, row);
+      if (csv) csv->Add((frames_done + f) / options.fps, row);
       if (audio_rate > 0) {  // this frame's span of audio, so the muxer never waits long
         const auto until = std::min(
             audio.size(),
@@ -851,7 +710,7 @@ SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const s
   summary.audio_duration_s = audio_rate > 0 ? static_cast<double>(samples_done) / audio_rate : 0.0;
 
   // 4. Side files made in full as temporaries, then the movie, then every rename.
-  std::optional<PendingFile> textgrid, vpt;
+  std::optional<base::PendingFile> textgrid, vpt;
   if (!options.also.textgrid.empty()) {
     corpus::Labels labels;
     labels.start_s = 0;

@@ -1,8 +1,6 @@
 // Marker tracks ↔ via-point channels (face markers or face-model coefficients).
 #include "viaface/synth/viapoint_coding.h"
 
-#include <openssl/evp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -10,8 +8,9 @@
 #include <limits>
 #include <set>
 
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/head_motion.h"
 
 namespace viaface::synth {
@@ -19,35 +18,23 @@ namespace {
 
 constexpr const char* kAxes[3] = {"x", "y", "z"};
 
-class Sha256 {
+// A fingerprint: SHA-256 over tagged parts, cut to 128 bits (32 hex digits).
+class Fingerprint {
  public:
-  Sha256() : context_(EVP_MD_CTX_new(), &EVP_MD_CTX_free) { EVP_DigestInit_ex(context_.get(), EVP_sha256(), nullptr); }
-  void Add(const void* data, std::size_t size) { EVP_DigestUpdate(context_.get(), data, size); }
   void Add(const std::string& text) {
-    Add(text.data(), text.size());
-    Add("\0", 1);  // separator, so "ab"+"c" differs from "a"+"bc"
+    hash_.Add(text);
+    hash_.Add("\0", 1);  // separator, so "ab"+"c" differs from "a"+"bc"
   }
   // Doubles as IEEE bytes; the project only builds on little-endian machines (as the .vfm files).
   void Add(const Eigen::MatrixXd& m) {
     const std::int64_t shape[2] = {m.rows(), m.cols()};
-    Add(shape, sizeof shape);
-    Add(m.data(), sizeof(double) * static_cast<std::size_t>(m.size()));
+    hash_.Add(shape, sizeof shape);
+    hash_.Add(m.data(), sizeof(double) * static_cast<std::size_t>(m.size()));
   }
-  std::string Hex128() {
-    unsigned char digest[EVP_MAX_MD_SIZE];
-    unsigned length = 0;
-    EVP_DigestFinal_ex(context_.get(), digest, &length);
-    static const char* hex = "0123456789abcdef";
-    std::string out;
-    for (int i = 0; i < 16; ++i) {
-      out += hex[digest[i] >> 4];
-      out += hex[digest[i] & 15];
-    }
-    return out;
-  }
+  std::string Hex128() { return hash_.Hex().substr(0, 32); }
 
  private:
-  std::unique_ptr<EVP_MD_CTX, void (*)(EVP_MD_CTX*)> context_;
+  base::Sha256 hash_;
 };
 
 std::string Join(const std::vector<std::string>& names) {
@@ -121,7 +108,7 @@ void PlainFaceMarkers(const corpus::MarkerTrack& input, const std::string& track
 
 // Whether PrepareFaceDrive can take the track for this model: every face marker of the model is
 // there and no head marker is one the model does not know (it would be dropped silently).
-bool TrackMatchesModel(const corpus::MarkerTrack& track, const FaceModel& model) {
+bool TrackMatchesModel(const corpus::MarkerTrack& track, const face::FaceModel& model) {
   std::set<std::string> known;
   for (const auto& b : model.markers()) known.insert(b.name);
   for (const auto& name : FaceMarkerNames(model))
@@ -131,7 +118,7 @@ bool TrackMatchesModel(const corpus::MarkerTrack& track, const FaceModel& model)
   return true;
 }
 
-FaceDrive DriveOf(const corpus::MarkerTrack& track, const FaceModel& model, const std::string& track_name) {
+FaceDrive DriveOf(const corpus::MarkerTrack& track, const face::FaceModel& model, const std::string& track_name) {
   std::set<std::string> known;
   for (const auto& b : model.markers()) known.insert(b.name);
   AnimateOptions options;
@@ -160,14 +147,14 @@ Eigen::MatrixXd ViaPointChannels::MarkersOfChannels(const Eigen::MatrixXd& rows)
   return markers;
 }
 
-std::vector<std::string> FaceMarkerNames(const FaceModel& model) {
+std::vector<std::string> FaceMarkerNames(const face::FaceModel& model) {
   std::vector<std::string> names;
   for (int i : model.FaceMarkerIndices()) names.push_back(model.markers()[i].name);
   return names;
 }
 
-std::string FaceModelFingerprint(const FaceModel& model) {
-  Sha256 hash;
+std::string FaceModelFingerprint(const face::FaceModel& model) {
+  Fingerprint hash;
   hash.Add(std::string("viaface face model fingerprint 1"));
   hash.Add(Eigen::MatrixXd(model.mean()));
   hash.Add(model.components());
@@ -178,7 +165,7 @@ std::string FaceModelFingerprint(const FaceModel& model) {
 }
 
 std::string MarkerSetFingerprint(const std::vector<std::string>& marker_names) {
-  Sha256 hash;
+  Fingerprint hash;
   hash.Add(std::string("viaface marker set fingerprint 1"));
   for (const auto& name : marker_names) hash.Add(name);
   return hash.Hex128();
@@ -195,7 +182,7 @@ ViaPointChannels ChannelsFromTrack(const corpus::MarkerTrack& track, const std::
   ViaPointChannels out;
   out.rate_hz = track.rate_hz;
   out.start_time_s = track.start_time_s;
-  const FaceModel* model = options.model;
+  const face::FaceModel* model = options.model;
   const bool through_model =
       model != nullptr && (coefficients || (options.markers.empty() && TrackMatchesModel(track, *model)));
   if (through_model) {
@@ -276,7 +263,7 @@ codex::RateDistortionInput ToRateDistortionInput(const ViaPointChannels& channel
   return input;
 }
 
-corpus::MarkerTrack DecodeViaPointMarkers(const codex::ViaPointStream& stream, double rate_hz, const FaceModel* model,
+corpus::MarkerTrack DecodeViaPointMarkers(const codex::ViaPointStream& stream, double rate_hz, const face::FaceModel* model,
                                           const std::string& stream_name) {
   if (!(rate_hz > 0)) throw std::invalid_argument("DecodeViaPointMarkers: rate must be positive");
   const auto& header = stream.header;
@@ -329,7 +316,7 @@ corpus::MarkerTrack DecodeViaPointMarkers(const codex::ViaPointStream& stream, d
   return track;
 }
 
-FaceDrive FaceDriveFromViaPoints(const codex::ViaPointStream& stream, const FaceModel& model, double fps,
+FaceDrive FaceDriveFromViaPoints(const codex::ViaPointStream& stream, const face::FaceModel& model, double fps,
                                  const std::string& stream_name) {
   const bool marker_basis = stream.header.basis == codex::ChannelBasis::kMarkers;
   // A marker stream is matched to the model by name (a marker set may hold more than the

@@ -9,7 +9,7 @@
 
 #include "shared_aligner.h"
 #include "viaface/acoustics/forced_aligner.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::acoustics {
 namespace {
@@ -48,7 +48,7 @@ struct BoundaryErrors {
 
 /// Pairs the two phone sequences by edit distance and measures every boundary whose phones on
 /// both sides were matched (same name after mapping) in both sequences.
-void CompareBoundaries(const std::vector<synth::PhoneSegment>& reference, const corpus::LabelTier& aligned,
+void CompareBoundaries(const std::vector<frontend::PhoneSegment>& reference, const corpus::LabelTier& aligned,
                        BoundaryErrors& out) {
   const size_t n = reference.size(), m = aligned.labels.size();
   std::vector<std::vector<int>> cost(n + 1, std::vector<int>(m + 1, 0));
@@ -82,7 +82,7 @@ TEST(AlignmentAccuracy, FlitePhoneBoundariesAreMostlyWithinTwentyMilliseconds) {
   VIAFACE_REQUIRE_POCKETSPHINX_MODEL();
   BoundaryErrors boundaries;
   for (const char* sentence : kSentences) {
-    const auto speech = synth::SpeakWithFlite(sentence);
+    const auto speech = frontend::SpeakWithFlite(sentence);
     const Alignment a = SharedAligner().Align(speech.audio, sentence);
     CompareBoundaries(speech.phones, a.phones, boundaries);
   }

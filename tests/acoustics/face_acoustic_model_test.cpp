@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::acoustics {
 namespace {

@@ -6,9 +6,9 @@
 #include <cmath>
 
 #include "shared_aligner.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::acoustics {
 namespace {
@@ -78,7 +78,7 @@ TEST(ForcedAligner, MissingModelFolderIsNamed) {
 
 TEST(ForcedAligner, AudioTooShortForTheTextIsAnError) {
   VIAFACE_REQUIRE_POCKETSPHINX_MODEL();
-  const auto speech = synth::SpeakWithFlite("Yes.");
+  const auto speech = frontend::SpeakWithFlite("Yes.");
   try {
     SharedAligner().Align(speech.audio, "the quick brown fox jumps over the lazy dog again and again and again");
     FAIL() << "no error";
@@ -90,7 +90,7 @@ TEST(ForcedAligner, AudioTooShortForTheTextIsAnError) {
 TEST(ForcedAligner, AlignsFliteSpeechIntoContiguousWordAndPhoneTiers) {
   VIAFACE_REQUIRE_POCKETSPHINX_MODEL();
   const std::string text = "The zorblat sat quietly on the mat.";
-  const auto speech = synth::SpeakWithFlite(text);
+  const auto speech = frontend::SpeakWithFlite(text);
   const Alignment a = SharedAligner().Align(speech.audio, text);
   EXPECT_EQ(a.words.name, "words");
   EXPECT_EQ(a.phones.name, "phones");
@@ -129,7 +129,7 @@ TEST(ForcedAligner, AlignmentLabelsHoldBothTiersOverTheAudio) {
 TEST(ForcedAligner, AudioAtOtherRatesAlignsLikeSixteenKilohertz) {
   VIAFACE_REQUIRE_POCKETSPHINX_MODEL();
   const std::string text = "Please call Stella and ask her to bring these things.";
-  const auto speech = synth::SpeakWithFlite(text);
+  const auto speech = frontend::SpeakWithFlite(text);
   ASSERT_EQ(speech.audio.rate_hz, 16000);
   const Alignment reference = SharedAligner().Align(speech.audio, text);
   auto spoken = [](const corpus::LabelTier& tier) {

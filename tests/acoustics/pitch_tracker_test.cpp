@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "test_assets.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::acoustics {
 namespace {
@@ -167,7 +167,7 @@ TEST(PitchTrackerTest, FramesFollowTheStartTimeAndAreUnvoicedOutsideTheAudio) {
 }
 
 TEST(PitchTrackerTest, IsDeterministic) {
-  synth::Speech speech = synth::SpeakWithFlite("Deterministic answers, please.");
+  frontend::Speech speech = frontend::SpeakWithFlite("Deterministic answers, please.");
   const int frames = FrameCount(speech.audio);
   PitchTrack a = TrackPitch(speech.audio, frames), b = TrackPitch(speech.audio, frames);
   EXPECT_EQ(a.f0_hz, b.f0_hz);
@@ -176,7 +176,7 @@ TEST(PitchTrackerTest, IsDeterministic) {
 }
 
 TEST(PitchTrackerTest, FliteSpeechHasAPlausibleF0AndVoicedVowels) {
-  synth::Speech speech = synth::SpeakWithFlite("The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background.");
+  frontend::Speech speech = frontend::SpeakWithFlite("The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background.");
   PitchTrack t = TrackPitch(speech.audio, FrameCount(speech.audio));
   std::vector<double> voiced_f0;
   for (size_t f = 0; f < t.f0_hz.size(); ++f) {
@@ -188,7 +188,7 @@ TEST(PitchTrackerTest, FliteSpeechHasAPlausibleF0AndVoicedVowels) {
   // Frames well inside vowels are voiced; frames well inside pauses are not.
   const std::string vowels[] = {"aa", "ae", "ah", "ao", "aw", "ax", "ay", "eh", "er", "ey", "ih", "iy", "ow", "oy", "uh", "uw"};
   int vowel_frames = 0, vowel_voiced = 0, pause_frames = 0, pause_voiced = 0;
-  for (const synth::PhoneSegment& p : speech.phones) {
+  for (const frontend::PhoneSegment& p : speech.phones) {
     const bool vowel = std::find(std::begin(vowels), std::end(vowels), p.phone) != std::end(vowels);
     const bool pause = p.phone == "pau";
     if (!vowel && !pause) continue;

@@ -11,9 +11,9 @@
 #include <vector>
 
 #include "viaface/acoustics/lpc.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio_resampling.h"
-#include "viaface/corpus/error.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::acoustics {
 namespace {
@@ -134,7 +134,7 @@ TEST(SpeechAnalysisTest, FramesOutsideTheAudioAreAtTheFloorWithNeutralLsps) {
 }
 
 TEST(SpeechAnalysisTest, LspsOfSpeechAreIncreasingWithTheMinimumGap) {
-  synth::Speech speech = synth::SpeakWithFlite("Rice is often served in round bowls.");
+  frontend::Speech speech = frontend::SpeakWithFlite("Rice is often served in round bowls.");
   AnalysisOptions options;
   SpeechParameters sp = AnalyseSpeech(speech.audio, FrameCount(speech.audio), "flite", options);
   ASSERT_TRUE(sp.frames.allFinite());

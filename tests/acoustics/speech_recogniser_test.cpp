@@ -6,7 +6,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::acoustics {
 namespace {

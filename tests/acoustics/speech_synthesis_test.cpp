@@ -16,7 +16,7 @@
 
 #include "viaface/acoustics/lpc.h"
 #include "viaface/acoustics/speech_analysis.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::acoustics {
 namespace {

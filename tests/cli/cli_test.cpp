@@ -14,11 +14,11 @@
 #include "test_assets.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/marker_csv.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/face/face_model.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/png_io.h"
 #include "viaface/render/renderer.h"
-#include "viaface/synth/face_catalog.h"
-#include "viaface/synth/face_model.h"
 
 namespace fs = std::filesystem;
 
@@ -184,7 +184,7 @@ MouthComparison CompareOpenAndClosedStills(const std::string& face, const fs::pa
   EXPECT_EQ(open_image.width, 640);
   EXPECT_EQ(open_image.height, 480);
 
-  const auto model = viaface::synth::FaceModel::Load(viaface::synth::ResolveFaceModel(face, {}));
+  const auto model = viaface::face::FaceModel::Load(viaface::face::ResolveFaceModel(face, {}));
   viaface::render::Renderer renderer(model.topology());
   renderer.FrameCamera(model.RenderPositions(model.mean()));
   const auto& names = model.posture_names();

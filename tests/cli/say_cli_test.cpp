@@ -18,13 +18,13 @@
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
+#include "viaface/face/builtin_head.h"
+#include "viaface/face/face_model.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/renderer.h"
-#include "viaface/synth/builtin_head.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/face_acoustics.h"
-#include "viaface/synth/face_model.h"
 #include "viaface/synth/gestural_model.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
@@ -36,11 +36,12 @@ namespace {
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
 namespace synth = viaface::synth;
+namespace face = viaface::face;
 namespace corpus = viaface::corpus;
 namespace render = viaface::render;
 
-const synth::FaceModel& Builtin() {
-  static const synth::FaceModel model = synth::FaceModel::Build(synth::MakeBuiltinHeadSource());
+const face::FaceModel& Builtin() {
+  static const face::FaceModel model = face::FaceModel::Build(face::MakeBuiltinHeadSource());
   return model;
 }
 
@@ -140,7 +141,7 @@ RegionStats Stats(const render::Image& image, const Eigen::AlignedBox2f& box) {
 // The mouth region of the built-in face in a width × height frame with the head fixed: the
 // projected lip and mouth-corner markers of its wide-open posture, with a margin.
 Eigen::AlignedBox2f MouthBox(int width, int height) {
-  const synth::FaceModel& model = Builtin();
+  const face::FaceModel& model = Builtin();
   render::RenderOptions options;
   options.width = width;
   options.height = height;

@@ -18,8 +18,8 @@
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/corpus/track_resampling.h"
+#include "viaface/face/face_catalog.h"
 #include "viaface/render/movie_writer.h"
-#include "viaface/synth/face_catalog.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace fs = std::filesystem;
@@ -107,7 +107,7 @@ TEST_F(ViaPointCliTest, DecodedMarkersHaveTheFramesAndLieWithinTheBoundOfTheInpu
     EXPECT_TRUE(decoded.IndicesWithRole(viaface::corpus::MarkerRole::kHead).empty());
 
     // Against the input's face markers with the head motion removed, in the model's frame.
-    const auto model = viaface::synth::FaceModel::Load(viaface::synth::ResolveFaceModel("builtin"));
+    const auto model = viaface::face::FaceModel::Load(viaface::face::ResolveFaceModel("builtin"));
     viaface::synth::ViaPointChannelOptions options;
     options.model = &model;
     const auto reference = viaface::synth::ChannelsFromTrack(viaface::corpus::ReadMarkerCsv(Markers()), "posed", options);

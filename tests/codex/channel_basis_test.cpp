@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/viapoint_stream.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::codex {
 namespace {

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/codex/min_jerk_spline.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "test_assets.h"
-#include "viaface/codex/crc32.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/checksum.h"
+#include "viaface/base/error.h"
 
 namespace viaface::codex {
 namespace {
@@ -82,7 +82,7 @@ std::uint32_t ReadU32(const Bytes& b, std::size_t at) {
 void PutU32(Bytes& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
-void FixCrc(Bytes& b) { PutU32(b, b.size() - 4, Crc32(std::span(b).first(b.size() - 4))); }
+void FixCrc(Bytes& b) { PutU32(b, b.size() - 4, base::Crc32(std::span(b).first(b.size() - 4))); }
 
 /// The decoder must refuse `bytes` with an InputError at a byte offset; returns the message.
 std::string Refusal(const Bytes& bytes) {
@@ -165,7 +165,7 @@ TEST(CodexFileTest, HeaderAndSectionsHaveTheDocumentedLayout) {
     at += 8 + ReadU32(bytes, at + 4);
   }
   EXPECT_EQ(at, bytes.size() - 4);
-  EXPECT_EQ(ReadU32(bytes, at), Crc32(std::span(bytes).first(at)));
+  EXPECT_EQ(ReadU32(bytes, at), base::Crc32(std::span(bytes).first(at)));
   // PHON: u32 count 4, then u32-length strings "pau" "b" "aa" "N".
   const Bytes phon = {4, 0, 0, 0, 3, 0, 0, 0, 'p', 'a', 'u', 1, 0, 0, 0, 'b', 2, 0, 0, 0, 'a', 'a', 1, 0, 0, 0, 'N'};
   EXPECT_EQ(ReadU32(bytes, 24), phon.size());

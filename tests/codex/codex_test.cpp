@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {

@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/codex/min_jerk_spline.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {

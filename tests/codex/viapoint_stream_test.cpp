@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/arithmetic_coder.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::codex {
 namespace {
@@ -96,7 +96,7 @@ void PutU32(Bytes& bytes, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) bytes[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 /// Recomputes the CRC trailer, so that a test reaches the checks behind it.
-void FixCrc(Bytes& bytes) { PutU32(bytes, bytes.size() - 4, Crc32(std::span(bytes).first(bytes.size() - 4))); }
+void FixCrc(Bytes& bytes) { PutU32(bytes, bytes.size() - 4, base::Crc32(std::span(bytes).first(bytes.size() - 4))); }
 
 std::string DecodeError(const Bytes& bytes) {
   try {
@@ -114,12 +114,6 @@ constexpr std::size_t kTickRateAt = 35, kDurationAt = 51, kChannelCountAt = 59, 
                       kArrayCountAt = 103, kPayloadAt = 107;
 
 // ---------------------------------------------------------------------------------------------
-
-TEST(Crc32, MatchesTheStandardCheckValue) {
-  const std::string text = "123456789";
-  EXPECT_EQ(Crc32(std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size())), 0xCBF43926u);
-  EXPECT_EQ(Crc32({}), 0u);
-}
 
 TEST(ViaPointStream, QuantiseAndDequantiseErrIsWithinHalfAStepAndHalfATick) {
   std::mt19937 rng(1);
@@ -282,7 +276,7 @@ TEST(ViaPointStream, GoldenStreamHasTheDocumentedBytes) {
 
   std::uint32_t crc = 0;
   for (int i = 3; i >= 0; --i) crc = (crc << 8) | bytes[bytes.size() - 4 + i];
-  EXPECT_EQ(crc, Crc32(std::span(bytes).first(bytes.size() - 4)));
+  EXPECT_EQ(crc, base::Crc32(std::span(bytes).first(bytes.size() - 4)));
 
   // And the whole stream frozen, so that any change of the format shows here.
   const Bytes golden = {0x89, 0x56, 0x50, 0x54, 0x01, 0x00, 0x00, 0x00, 0x00, 0x01, 0x00, 0x6d, 0x01, 0x00,

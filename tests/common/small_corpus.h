@@ -8,15 +8,15 @@
 
 #include "scratch_folder.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/synth/builtin_head.h"
+#include "viaface/face/builtin_head.h"
+#include "viaface/face/face_model.h"
 #include "viaface/synth/corpus_simulation.h"
-#include "viaface/synth/face_model.h"
 
 namespace viaface::testing {
 
 /// The built-in face, built once per test binary (building it takes a moment).
-inline const synth::FaceModel& BuiltinFace() {
-  static const synth::FaceModel model = synth::FaceModel::Build(synth::MakeBuiltinHeadSource());
+inline const face::FaceModel& BuiltinFace() {
+  static const face::FaceModel model = face::FaceModel::Build(face::MakeBuiltinHeadSource());
   return model;
 }
 

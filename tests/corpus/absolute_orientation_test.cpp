@@ -7,7 +7,7 @@
 #include <cmath>
 #include <random>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/rigid_transform.h"
 
 namespace viaface::corpus {

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::corpus {
 namespace {

@@ -12,7 +12,7 @@
 
 #include "expect_same_track.h"
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/marker_csv.h"
 
 namespace viaface::corpus {

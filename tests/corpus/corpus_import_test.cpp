@@ -8,8 +8,8 @@
 
 #include "corpus_test_fixture.h"
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/corpus_check.h"
-#include "viaface/corpus/error.h"
 
 namespace viaface::corpus {
 namespace {

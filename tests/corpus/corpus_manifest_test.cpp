@@ -6,7 +6,7 @@
 
 #include "corpus_test_fixture.h"
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

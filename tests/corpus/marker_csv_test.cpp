@@ -9,7 +9,7 @@
 
 #include "expect_same_track.h"
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

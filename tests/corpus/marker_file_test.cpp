@@ -6,8 +6,8 @@
 #include <string>
 
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/c3d.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_csv.h"
 
 namespace viaface::corpus {

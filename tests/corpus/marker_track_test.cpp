@@ -4,7 +4,7 @@
 
 #include <limits>
 
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

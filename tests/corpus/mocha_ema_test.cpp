@@ -9,7 +9,7 @@
 #include <string>
 
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::corpus {
 namespace {

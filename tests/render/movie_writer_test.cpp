@@ -1,5 +1,5 @@
+#include "viaface/base/error.h"
 #include "viaface/render/movie_writer.h"
-#include "viaface/render/render_error.h"
 
 #include "test_assets.h"
 
@@ -240,7 +240,7 @@ TEST_F(Mp4MovieTest, DecodedFramesHaveTheColourOfTheirFrameNumber) {
     EXPECT_GT(frame.Pixel(bar_x + 4, 240)[1], 220) << "frame " << index;
     EXPECT_LT(frame.Pixel(bar_x + 40 < 640 ? bar_x + 40 : bar_x - 40, 240)[1], 120) << "frame " << index;
   }
-  EXPECT_THROW(DecodeMovieFrame(*path_, kFrames), RenderError);
+  EXPECT_THROW(DecodeMovieFrame(*path_, kFrames), InputError);
 }
 
 TEST(MovieWriterTest, MkvWithPcmKeepsTheInputRateAndSamples) {
@@ -347,7 +347,7 @@ TEST_F(ExistingFileTest, UnknownPresetThrowsAndLeavesTheFileUntouched) {
   try {
     MovieWriter writer(dir_ / "keep.mp4", options);
     FAIL() << "an unknown preset was accepted";
-  } catch (const RenderError& error) {
+  } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("keep.mp4"), std::string::npos) << error.what();
     EXPECT_NE(std::string(error.what()).find("warp-speed"), std::string::npos) << error.what();
   }
@@ -361,9 +361,9 @@ TEST_F(ExistingFileTest, FrameOfTheWrongSizeThrowsAndLeavesTheFileUntouched) {
   {
     MovieWriter writer(dir_ / "keep.mp4", options);
     writer.AddFrame(SyntheticFrame(64, 48, 0));
-    EXPECT_THROW(writer.AddFrame(SyntheticFrame(32, 48, 1)), RenderError);
-    EXPECT_THROW(writer.AddFrame(SyntheticFrame(64, 48, 2)), RenderError);  // the writer stays failed
-    EXPECT_THROW(writer.Finish(), RenderError);
+    EXPECT_THROW(writer.AddFrame(SyntheticFrame(32, 48, 1)), InputError);
+    EXPECT_THROW(writer.AddFrame(SyntheticFrame(64, 48, 2)), InputError);  // the writer stays failed
+    EXPECT_THROW(writer.Finish(), InputError);
   }
   ExpectUntouched();
 }
@@ -375,7 +375,7 @@ TEST_F(ExistingFileTest, PcmInMp4IsRefusedWithAClearMessage) {
   try {
     MovieWriter writer(dir_ / "keep.mp4", options);
     FAIL() << "PCM in MP4 was accepted";
-  } catch (const RenderError& error) {
+  } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("PCM audio cannot go in MP4"), std::string::npos) << error.what();
   }
   ExpectUntouched();
@@ -393,11 +393,11 @@ TEST_F(ExistingFileTest, SuccessfulWriteReplacesTheFile) {
 
 TEST(MovieWriterTest, UnknownContainerAndMissingFolderAreRenderErrors) {
   const fs::path dir = testing::ScratchDir("movie-bad-path");
-  EXPECT_THROW(MovieWriter(dir / "movie.avi", MovieOptions{}), RenderError);
+  EXPECT_THROW(MovieWriter(dir / "movie.avi", MovieOptions{}), InputError);
   try {
     MovieWriter(dir / "no-such-folder" / "movie.mp4", MovieOptions{});
     FAIL() << "a missing folder was accepted";
-  } catch (const RenderError& error) {
+  } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("no-such-folder"), std::string::npos) << error.what();
   }
   EXPECT_TRUE(FilesIn(dir).empty());
@@ -405,7 +405,7 @@ TEST(MovieWriterTest, UnknownContainerAndMissingFolderAreRenderErrors) {
 }
 
 // A write error on the encoder thread (here the file-size limit: EFBIG) comes back to the
-// caller as a RenderError from a later call, and the temporary file goes. Run in a child
+// caller as a InputError from a later call, and the temporary file goes. Run in a child
 // process so that the limit does not touch the rest of the suite.
 TEST(MovieWriterDeathTest, EncoderThreadErrorIsRethrownAndTheTemporaryRemoved) {
   const fs::path dir = testing::ScratchDir("movie-fsize");
@@ -427,7 +427,7 @@ TEST(MovieWriterDeathTest, EncoderThreadErrorIsRethrownAndTheTemporaryRemoved) {
         writer.AddFrame(noise);
       }
       writer.Finish();
-    } catch (const RenderError& error) {
+    } catch (const InputError& error) {
       message = error.what();
     }
     const bool named = message.find("big.mp4") != std::string::npos &&

@@ -7,7 +7,7 @@
 #include <random>
 
 #include "test_assets.h"
-#include "viaface/render/render_error.h"
+#include "viaface/base/error.h"
 
 namespace viaface::render {
 namespace {
@@ -71,8 +71,8 @@ TEST(PngIoTest, WriteIntoAMissingFolderThrowsNamingTheFile) {
   const fs::path path = dir / "no" / "such" / "folder" / "frame.png";
   try {
     WritePng(path, RandomImage(4, 4, 3));
-    FAIL() << "expected RenderError";
-  } catch (const RenderError& e) {
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("frame.png"), std::string::npos) << e.what();
   }
   EXPECT_EQ(FileCount(dir), 0);
@@ -82,8 +82,8 @@ TEST(PngIoTest, WriteIntoAMissingFolderThrowsNamingTheFile) {
 TEST(PngIoTest, ReadingAMissingFileThrowsNamingIt) {
   try {
     ReadPng("/nonexistent/viaface/missing.png");
-    FAIL() << "expected RenderError";
-  } catch (const RenderError& e) {
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos) << e.what();
   }
 }
@@ -103,8 +103,8 @@ TEST(PngIoTest, ReadingACorruptOrTruncatedOrForeignFileThrows) {
   for (const char* name : {"flipped.png", "truncated.png", "text.png", "empty.png"}) {
     try {
       ReadPng(dir / name);
-      ADD_FAILURE() << name << ": expected RenderError";
-    } catch (const RenderError& e) {
+      ADD_FAILURE() << name << ": expected InputError";
+    } catch (const InputError& e) {
       EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
     }
   }

@@ -7,9 +7,9 @@
 #include <set>
 
 #include "small_corpus.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
@@ -19,7 +19,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() { return testing::BuiltinFace(); }
+const face::FaceModel& Model() { return testing::BuiltinFace(); }
 
 SimulationScript Script() {
   return {{{"en_a", "en", "Bob bought a big bag of bagels."},

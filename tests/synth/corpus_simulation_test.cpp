@@ -1,5 +1,5 @@
+#include "viaface/frontend/script_selection.h"
 #include "viaface/synth/corpus_simulation.h"
-#include "viaface/synth/script_selection.h"
 
 #include <gtest/gtest.h>
 
@@ -10,20 +10,20 @@
 #include <sstream>
 
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/marker_csv.h"
-#include "viaface/synth/builtin_head.h"
-#include "viaface/synth/espeak_speech.h"
-#include "viaface/synth/flite_speech.h"
-#include "viaface/synth/japanese_front_end.h"
+#include "viaface/face/builtin_head.h"
+#include "viaface/frontend/espeak_speech.h"
+#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/japanese_front_end.h"
 
 namespace viaface::synth {
 namespace {
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
+const face::FaceModel& Model() {
+  static const face::FaceModel model = face::FaceModel::Build(face::MakeBuiltinHeadSource());
   return model;
 }
 
@@ -167,7 +167,7 @@ TEST(CorpusSimulation, DefaultScriptsHaveTheirSizesAndMomotaro) {
   EXPECT_GE(en.sentences.size(), 300u);
   EXPECT_GE(ja.sentences.size(), 50u);
   EXPECT_EQ(ja.sentences[0].text.rfind("mukashi mukashi, aru tokoro ni, ojiisan to obaasan", 0), 0u);
-  for (const ScriptSentence& s : ja.sentences) EXPECT_NO_THROW(ParseJapanese(s.text)) << s.id << ": " << s.text;
+  for (const ScriptSentence& s : ja.sentences) EXPECT_NO_THROW(frontend::ParseJapanese(s.text)) << s.id << ": " << s.text;
 }
 
 // Triphone tokens: consecutive phone triples inside each sentence, pauses excluded (a pause
@@ -178,7 +178,7 @@ TEST(CorpusSimulation, DefaultScriptsHaveTheirSizesAndMomotaro) {
 TEST(CorpusSimulation, EnglishScriptCoversNinetyPercentOfHeldOutTriphoneTokens) {
   const auto triphones = [](const std::string& text, const auto& visit) {
     std::vector<std::string> chain;
-    for (const std::string& p : TranscribeWithFlite(text)) {
+    for (const std::string& p : frontend::TranscribeWithFlite(text)) {
       if (p == "pau") {
         chain.clear();
         continue;
@@ -209,13 +209,13 @@ TEST(CorpusSimulation, EnglishScriptCoversNinetyPercentOfHeldOutTriphoneTokens) 
 TEST(CorpusSimulation, EnglishScriptSharesNoSentenceWithTheHeldOutOrDevText) {
   std::set<std::string> script;
   for (const ScriptSentence& s : ReadSimulationScript(DefaultScriptDir() / "script_en.txt", "en").sentences)
-    script.insert(NormalisedSentence(s.text));
+    script.insert(frontend::NormalisedSentence(s.text));
   EXPECT_GT(script.size(), 700u);
   for (const char* name : {"heldout_prose_en.txt", "dev_prose_en.txt"}) {
-    const auto sentences = ReadCandidateSentences((DefaultScriptDir() / name).string());
+    const auto sentences = frontend::ReadCandidateSentences((DefaultScriptDir() / name).string());
     EXPECT_GT(sentences.size(), 10u) << name;
     for (const std::string& sentence : sentences)
-      EXPECT_EQ(script.count(NormalisedSentence(sentence)), 0u) << name << ": " << sentence;
+      EXPECT_EQ(script.count(frontend::NormalisedSentence(sentence)), 0u) << name << ": " << sentence;
   }
 }
 
@@ -227,7 +227,7 @@ TEST(CorpusSimulation, JapaneseDefaultSentencesAreTimedByEspeakPhonemeEvents) {
   int aligned = 0;
   std::vector<std::string> fallback;
   for (const ScriptSentence& s : ja.sentences) {
-    if (SpeakJapaneseWithEspeak(ParseJapanese(s.text)).aligned) ++aligned;
+    if (frontend::SpeakJapaneseWithEspeak(frontend::ParseJapanese(s.text)).aligned) ++aligned;
     else fallback.push_back(s.id);
   }
   std::cout << "Japanese default script: " << aligned << " of " << ja.sentences.size()
@@ -257,13 +257,11 @@ TEST(CorpusSimulation, DefaultCorpusIsGeneratedOnceAndThenCached) {
   const DefaultCorpus third = EnsureDefaultCorpus(Model(), options);
   EXPECT_TRUE(third.generated);
   EXPECT_NE(third.root, first.root);
-  // No temporary folders left behind.
-  int entries = 0;
-  for (const auto& e : std::filesystem::directory_iterator(dir / "cache")) {
-    ++entries;
-    EXPECT_EQ(e.path().filename().string().rfind(".tmp", 0), std::string::npos);
-  }
-  EXPECT_EQ(entries, 2);
+  // No temporary folders left behind: the two corpora and their lock files.
+  std::set<std::string> entries;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "cache")) entries.insert(e.path().filename().string());
+  const std::string a = first.root.filename().string(), b = third.root.filename().string();
+  EXPECT_EQ(entries, (std::set<std::string>{a, b, "." + a + ".lock", "." + b + ".lock"}));
   std::filesystem::remove_all(dir);
 }
 

@@ -9,11 +9,11 @@
 
 #include "small_corpus.h"
 #include "test_assets.h"
+#include "viaface/base/error.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -22,7 +22,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() { return testing::BuiltinFace(); }
+const face::FaceModel& Model() { return testing::BuiltinFace(); }
 
 SimulationScript Script() {
   return {{{"en_a", "en", "Bob bought a big bag of bagels."},
@@ -419,10 +419,10 @@ TEST(FaceAcousticsExcitation, PhoneVoicingTable) {
 
 TEST(FaceAcousticsExcitation, VoicingFromPhonesAndAFujisakiContour) {
   // pau | s aa t (content word "sat") | long pause | dh ax (function word) | m ae t ("mat") | pau
-  const std::vector<PhoneSegment> phones = {{"pau", 0.0, 0.2}, {"s", 0.2, 0.3},  {"aa", 0.3, 0.5}, {"t", 0.5, 0.6},
+  const std::vector<frontend::PhoneSegment> phones = {{"pau", 0.0, 0.2}, {"s", 0.2, 0.3},  {"aa", 0.3, 0.5}, {"t", 0.5, 0.6},
                                             {"pau", 0.6, 1.0}, {"dh", 1.0, 1.1}, {"ax", 1.1, 1.2}, {"m", 1.2, 1.3},
                                             {"ae", 1.3, 1.5},  {"t", 1.5, 1.6},  {"pau", 1.6, 2.0}};
-  const std::vector<PhoneSegment> words = {{"sat", 0.2, 0.6}, {"the", 1.0, 1.2}, {"mat", 1.2, 1.6}};
+  const std::vector<frontend::PhoneSegment> words = {{"sat", 0.2, 0.6}, {"the", 1.0, 1.2}, {"mat", 1.2, 1.6}};
   ExcitationOptions options;
   options.contour.base_f0_hz = 120;
   const auto e = ExcitationFromPhones(phones, "en", words, 200, 100.0, options);
@@ -441,7 +441,7 @@ TEST(FaceAcousticsExcitation, VoicingFromPhonesAndAFujisakiContour) {
   EXPECT_GT(e.f0_hz[45], e.f0_hz[115]);
   EXPECT_GT(e.f0_hz[145], e.f0_hz[115]);
   // The long pause starts a new phrase: F0 at 1.3 s is above what one declining phrase gives.
-  std::vector<PhoneSegment> one_phrase = phones;
+  std::vector<frontend::PhoneSegment> one_phrase = phones;
   one_phrase[4].end_s = 0.7;  // a 0.1 s pause: no new phrase
   one_phrase[5].start_s = 0.7;
   const auto f = ExcitationFromPhones(one_phrase, "en", words, 200, 100.0, options);

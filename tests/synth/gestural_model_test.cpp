@@ -6,20 +6,20 @@
 #include <sstream>
 
 #include "test_assets.h"
-#include "viaface/corpus/error.h"
-#include "viaface/synth/builtin_head.h"
+#include "viaface/base/error.h"
+#include "viaface/face/builtin_head.h"
 #include "viaface/synth/corpus_simulation.h"
 
 namespace viaface::synth {
 namespace {
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
+const face::FaceModel& Model() {
+  static const face::FaceModel model = face::FaceModel::Build(face::MakeBuiltinHeadSource());
   return model;
 }
 
-std::vector<PhoneSegment> Timed(const std::vector<std::pair<std::string, double>>& phones) {
-  std::vector<PhoneSegment> out;
+std::vector<frontend::PhoneSegment> Timed(const std::vector<std::pair<std::string, double>>& phones) {
+  std::vector<frontend::PhoneSegment> out;
   double t = 0;
   for (const auto& [phone, duration] : phones) {
     out.push_back({phone, t, t + duration});
@@ -96,7 +96,7 @@ TEST(GesturalModel, BilabialClosureIsEnforcedEvenInFastSpeech) {
   const int relaxed = 6;
   const corpus::MarkerTrack rest = AnimateGestures(Model(), DefaultGestureTable(), Timed({{"pau", 0.5}}));
   const double closed_mm = LipAperture(rest)[10];
-  for (const PhoneSegment& p : phones) {
+  for (const frontend::PhoneSegment& p : phones) {
     if (p.phone != "b" && p.phone != "p" && p.phone != "m") continue;
     double smallest = 1e9;
     for (int f = 0; f < track.frame_count(); ++f) {

@@ -8,16 +8,16 @@
 #include <sstream>
 
 #include "small_corpus.h"
+#include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/corpus/error.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/corpus/rigid_transform.h"
+#include "viaface/face/builtin_head.h"
 #include "viaface/render/movie_writer.h"
-#include "viaface/synth/builtin_head.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/gestural_model.h"
@@ -28,7 +28,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const FaceModel& Model() { return testing::BuiltinFace(); }
+const face::FaceModel& Model() { return testing::BuiltinFace(); }
 
 // Sentences rich in bilabials and open vowels, and covering every viseme class of flite's
 // inventory, so the phone-mapping check passes for English text.
@@ -171,13 +171,13 @@ TEST_F(SayTest, RetargetingToTheCodexOwnModelChangesNothing) {
 TEST_F(SayTest, RetargetingAddsTheDisplacementFromTheNeutralFaceToTheOtherFacesRest) {
   // Another face: the built-in one moved 5 mm to its left and 3 mm down, so its rest differs
   // (and so does its fingerprint).
-  FaceModelSource source = MakeBuiltinHeadSource();
+  face::FaceModelSource source = face::MakeBuiltinHeadSource();
   source.name = "builtin-moved";
   for (Eigen::Index v = 0; v < source.postures.rows() / 3; ++v) {
     source.postures.row(3 * v).array() += 5.0;
     source.postures.row(3 * v + 1).array() -= 3.0;
   }
-  const FaceModel other = FaceModel::Build(source);
+  const face::FaceModel other = face::FaceModel::Build(source);
   const MarkerRetarget retarget = RetargetToModel(Codex(), other);
   EXPECT_FALSE(retarget.identity);
   EXPECT_EQ(retarget.rest, "relaxed posture");
@@ -208,10 +208,10 @@ TEST_F(SayTest, RetargetingAddsTheDisplacementFromTheNeutralFaceToTheOtherFacesR
 }
 
 TEST_F(SayTest, AFaceLackingACodexMarkerIsRefusedNamingBoth) {
-  FaceModelSource source = MakeBuiltinHeadSource();
+  face::FaceModelSource source = face::MakeBuiltinHeadSource();
   source.name = "builtin-no-cheek";
-  std::erase_if(source.markers, [](const MarkerBinding& b) { return b.name == "CHEEK_L"; });
-  const FaceModel other = FaceModel::Build(source);
+  std::erase_if(source.markers, [](const face::MarkerBinding& b) { return b.name == "CHEEK_L"; });
+  const face::FaceModel other = face::FaceModel::Build(source);
   try {
     SynthesiseTrajectory(Codex(), Timed({{"pau", 0.2}, {"m", 0.1}, {"pau", 0.2}}), 60.0, {}, &other);
     FAIL() << "expected an InputError";

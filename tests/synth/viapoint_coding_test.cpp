@@ -6,34 +6,34 @@
 #include <numbers>
 #include <random>
 
+#include "viaface/base/error.h"
 #include "viaface/codex/via_point_extraction.h"
-#include "viaface/corpus/error.h"
-#include "viaface/synth/builtin_head.h"
-#include "viaface/synth/posture_sequence.h"
+#include "viaface/face/builtin_head.h"
+#include "viaface/face/posture_sequence.h"
 
 namespace viaface::synth {
 namespace {
 
-const FaceModel& Model() {
-  static const FaceModel model = FaceModel::Build(MakeBuiltinHeadSource());
+const face::FaceModel& Model() {
+  static const face::FaceModel model = face::FaceModel::Build(face::MakeBuiltinHeadSource());
   return model;
 }
 
 // The same postures with only 5 components kept: same names, a different coefficient space.
-const FaceModel& FiveComponentModel() {
-  static const FaceModel model = [] {
-    FaceModelBuildOptions options;
+const face::FaceModel& FiveComponentModel() {
+  static const face::FaceModel model = [] {
+    face::FaceModelBuildOptions options;
     options.components = 5;
-    return FaceModel::Build(MakeBuiltinHeadSource(), options);
+    return face::FaceModel::Build(face::MakeBuiltinHeadSource(), options);
   }();
   return model;
 }
 
 corpus::MarkerTrack Speechlike(double head_sway_deg = 0.0) {
-  PostureSequenceOptions options;
+  face::PostureSequenceOptions options;
   options.head_sway_deg = head_sway_deg;
   options.head_sway_mm = head_sway_deg > 0 ? 3.0 : 0.0;
-  return PoseThroughPostures(Model(), {{"relaxed", 0.3}, {"a", 0.25}, {"u", 0.2}, {"open", 0.3}, {"i", 0.25}},
+  return face::PoseThroughPostures(Model(), {{"relaxed", 0.3}, {"a", 0.25}, {"u", 0.2}, {"open", 0.3}, {"i", 0.25}},
                              options);
 }
 
@@ -43,7 +43,7 @@ TEST(ViaPointCoding, ModelFaceMarkersAreMeanPlusMarkerBasisTimesCoefficients) {
   // The relation the coefficient basis decodes with: face markers of μ + U α are μp + B α.
   std::mt19937 random(3);
   std::normal_distribution<double> normal(0.0, 1.0);
-  const FaceModel& model = Model();
+  const face::FaceModel& model = Model();
   for (int trial = 0; trial < 3; ++trial) {
     Eigen::VectorXd alpha(model.component_count());
     for (auto& a : alpha) a = 20.0 * normal(random);
@@ -121,7 +121,7 @@ TEST(ViaPointCoding, MarkerBasisWithoutAModelRemovesHeadMotionByRole) {
 }
 
 TEST(ViaPointCoding, FingerprintsTellModelsAndMarkerSetsApart) {
-  EXPECT_EQ(FaceModelFingerprint(Model()), FaceModelFingerprint(FaceModel::Build(MakeBuiltinHeadSource())));
+  EXPECT_EQ(FaceModelFingerprint(Model()), FaceModelFingerprint(face::FaceModel::Build(face::MakeBuiltinHeadSource())));
   EXPECT_NE(FaceModelFingerprint(Model()), FaceModelFingerprint(FiveComponentModel()));
   EXPECT_EQ(FaceModelFingerprint(Model()).size(), 32u);
   EXPECT_NE(MarkerSetFingerprint({"A", "B"}), MarkerSetFingerprint({"B", "A"}));

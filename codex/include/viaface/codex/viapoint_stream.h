@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "viaface/codex/crc32.h"  // the trailer checksum
+#include "viaface/base/checksum.h"  // the trailer checksum
 #include "viaface/codex/via_points.h"
 
 namespace viaface::codex {

@@ -1,7 +1,9 @@
 // Recorded or synthesised speech as mono float samples, read and written through libsndfile.
 #pragma once
 
+#include <cstddef>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -28,8 +30,37 @@ Audio ReadAudio(const std::filesystem::path& path, const AudioReadOptions& optio
 /// errors of ReadAudio; `name` is the file named in errors. Used by the fuzz target.
 Audio ReadAudioFromMemory(std::string_view bytes, const std::string& name, const AudioReadOptions& options = {});
 
-/// Writes mono 16-bit PCM WAV; samples beyond [-1, 1] are clipped. Atomic: a failure leaves no
-/// partial file and an existing file untouched. Aborts if rate_hz ≤ 0.
+enum class AudioFileFormat { kWav, kFlac };
+
+/// Mono 16-bit audio written as it comes (libsndfile), so a long run never holds its audio whole.
+/// Samples are quantised as round(32768 x), clipped to the 16-bit range: the exact inverse of the
+/// reader's int / 32768 (libsndfile's own float scale differs between its WAV and FLAC writers).
+/// All-or-nothing like every output: the file is written to a temporary beside `path`, which
+/// Commit() renames into place; an uncommitted writer removes it.
+class AudioWriter {
+ public:
+  /// Throws InputError naming `path` when the temporary cannot be created. Aborts if rate_hz ≤ 0.
+  AudioWriter(const std::filesystem::path& path, int rate_hz, AudioFileFormat format = AudioFileFormat::kWav);
+  ~AudioWriter();
+  AudioWriter(const AudioWriter&) = delete;
+  AudioWriter& operator=(const AudioWriter&) = delete;
+
+  /// Appends samples. Throws InputError naming the file and the sample where writing failed.
+  void Add(const float* samples, std::size_t count);
+  void Add(const std::vector<float>& samples) { Add(samples.data(), samples.size()); }
+  /// Finishes the file (still under its temporary name). Throws InputError on failure.
+  void Close();
+  /// Close() if not yet closed, then renames the temporary into place.
+  void Commit();
+  std::size_t samples_written() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Writes mono 16-bit PCM WAV (AudioWriter: samples beyond [-1, 1] are clipped). Atomic: a
+/// failure leaves no partial file and an existing file untouched. Aborts if rate_hz ≤ 0.
 void WriteWav(const std::filesystem::path& path, const Audio& audio);
 
 /// Writes mono 16-bit FLAC (lossless), otherwise like WriteWav.

@@ -38,7 +38,9 @@
 // readers; marker_file.h detects the format of any marker file and dispatches.
 #pragma once
 
+#include <Eigen/Core>
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,10 +56,35 @@ struct MarkerCsvOptions {
 /// Reads a CSV or TSV marker file (tabs when the extension is .tsv, else commas). Positions in mm.
 MarkerTrack ReadMarkerCsv(const std::filesystem::path& path, const MarkerCsvOptions& options = {});
 
-/// Writes the track in the layout above (`.tsv` → tabs): header with magic, units (mm), rate and
-/// head marker names; time as %.6f s, coordinates as %.4f mm, gaps empty. Atomic: a failure
-/// leaves no partial file and an existing file untouched. Throws InputError for marker names the
-/// layout cannot hold (empty, duplicate, or containing a separator, whitespace or '#').
+/// A marker file written row by row in the layout above (`.tsv` → tabs), so a long run never holds
+/// its track whole: header with magic, units (mm), rate, head marker names and any comment
+/// lines; time as %.6f s, coordinates as %.4f mm, gaps (a non-finite triple) empty. Written to a
+/// temporary beside `path`, renamed into place by Commit(); an uncommitted writer removes it.
+class MarkerCsvWriter {
+ public:
+  /// Throws InputError for marker names the layout cannot hold (empty, duplicate, or containing
+  /// a separator, whitespace or '#') and when the temporary cannot be created. `comments`: lines
+  /// written as "# LINE" after the directives. Aborts if rate_hz ≤ 0.
+  MarkerCsvWriter(const std::filesystem::path& path, const std::vector<MarkerInfo>& markers, double rate_hz,
+                  const std::vector<std::string>& comments = {});
+  ~MarkerCsvWriter();
+  MarkerCsvWriter(const MarkerCsvWriter&) = delete;
+  MarkerCsvWriter& operator=(const MarkerCsvWriter&) = delete;
+
+  /// One row: the time (s) and 3M positions (mm), marker-major (x y z of each marker).
+  void Add(double time_s, const Eigen::Ref<const Eigen::VectorXd>& positions);
+  /// Finishes the file (still under its temporary name). Throws InputError on a write failure.
+  void Close();
+  /// Close() if not yet closed, then renames the temporary into place.
+  void Commit();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+/// Writes the whole track with MarkerCsvWriter. Atomic: a failure leaves no partial file and an
+/// existing file untouched.
 void WriteMarkerCsv(const std::filesystem::path& path, const MarkerTrack& track);
 
 }  // namespace viaface::corpus

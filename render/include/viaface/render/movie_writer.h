@@ -40,14 +40,14 @@ struct MovieOptions {
 ///
 /// Output goes to a temporary file beside `path` ("./.<name>.tmp-XXXXXX") that Finish renames
 /// onto `path`; an error, or destruction before Finish, removes it and leaves `path` untouched.
-/// Not thread-safe: call from one thread. Errors are RenderError naming the file, the frame or
+/// Not thread-safe: call from one thread. Errors are InputError naming the file, the frame or
 /// time, and FFmpeg's error text; an error on the encoder thread is rethrown by the next call.
 /// The first writer lowers FFmpeg's global log level from its default INFO to WARNING (libx264
 /// prints statistics at INFO) unless the program has set a level of its own.
 class MovieWriter {
  public:
   /// Container from the extension: .mp4, .mov or .mkv. Opens the encoders and the temporary
-  /// file and starts the encoder thread. Throws RenderError on bad options or I/O failure.
+  /// file and starts the encoder thread. Throws InputError on bad options or I/O failure.
   MovieWriter(const std::filesystem::path& path, const MovieOptions& options);
   /// Not finished: stops the thread and deletes the temporary file.
   ~MovieWriter();
@@ -55,7 +55,7 @@ class MovieWriter {
   MovieWriter& operator=(const MovieWriter&) = delete;
 
   /// Copies `frame` (options.width × options.height) into a bounded queue of options.queue_frames
-  /// and returns; blocks while the queue is full. Throws RenderError on a wrong size.
+  /// and returns; blocks while the queue is full. Throws InputError on a wrong size.
   void AddFrame(const Image& frame);
   /// Mono samples in [-1, 1] at options.audio_rate_hz; any chunking, at any time (audio chunks
   /// are copied and queued in order with the frames, unbounded). Values outside [-1, 1] clip.
@@ -87,7 +87,7 @@ struct MovieInfo {
   std::string color_space, color_range;  // "bt709", "tv", … ("unknown" when untagged)
 };
 
-/// Throws RenderError when the file cannot be opened or read.
+/// Throws InputError when the file cannot be opened or read.
 MovieInfo ProbeMovie(const std::filesystem::path& path);
 
 /// The first audio stream decoded to mono float (channels averaged) at its own rate, priming
@@ -95,7 +95,7 @@ MovieInfo ProbeMovie(const std::filesystem::path& path);
 std::vector<float> DecodeMovieAudio(const std::filesystem::path& path, int* rate_hz);
 
 /// Video frame `index` (0-based, in presentation order) decoded and converted to RGB with the
-/// matrix and range the stream is tagged with (BT.601 when untagged). Throws RenderError when
+/// matrix and range the stream is tagged with (BT.601 when untagged). Throws InputError when
 /// the file has fewer frames.
 Image DecodeMovieFrame(const std::filesystem::path& path, int index);
 

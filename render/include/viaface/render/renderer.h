@@ -32,7 +32,7 @@ struct RenderOptions {
 /// thread. Parts whose name or whose material's name is "hidden" are not drawn. Materials
 /// with a texture are textured where the topology has uvs (OBJ convention: v = 0 is the
 /// bottom row of the image). Colours are shaded in linear RGB and written sRGB-encoded.
-/// Throws RenderError when the context or its framebuffers cannot be made.
+/// Throws InputError when the context or its framebuffers cannot be made.
 class Renderer {
  public:
   Renderer(const MeshTopology& topology, const RenderOptions& options = {});

@@ -13,9 +13,9 @@
 #include "viaface/acoustics/face_acoustic_model.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/marker_track.h"
+#include "viaface/face/face_model.h"
+#include "viaface/frontend/flite_speech.h"
 #include "viaface/render/renderer.h"
-#include "viaface/synth/face_model.h"
-#include "viaface/synth/flite_speech.h"
 
 namespace viaface::synth {
 
@@ -54,7 +54,7 @@ struct FaceDrive {
 /// Maps a measured track onto the model: marker names matched (unknown or missing face
 /// markers refused, naming them), head motion removed by Horn's method against the reference
 /// frame, the head frame registered onto the model's head markers, the track resampled to fps.
-FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& track, const FaceModel& model,
+FaceDrive PrepareFaceDrive(const corpus::MarkerTrack& track, const face::FaceModel& model,
                            const AnimateOptions& options, const std::string& track_name);
 
 struct AnimateSummary {
@@ -70,8 +70,8 @@ struct AnimateSummary {
 /// Shared by animate and say, so both draw the same face from the same markers. One thread.
 class FaceFrameRenderer {
  public:
-  /// Throws RenderError when the OpenGL context cannot be made.
-  FaceFrameRenderer(const FaceModel& model, const render::RenderOptions& options);
+  /// Throws InputError when the OpenGL context cannot be made.
+  FaceFrameRenderer(const face::FaceModel& model, const render::RenderOptions& options);
   /// Render positions (3 × (N + D)) of one frame of face markers (3Mf, the model's
   /// FaceMarkerIndices() order, NaN gaps). Updates the held shape.
   Eigen::Matrix3Xf Positions(const Eigen::VectorXd& face_markers);
@@ -81,7 +81,7 @@ class FaceFrameRenderer {
   render::Renderer& renderer() { return renderer_; }
 
  private:
-  const FaceModel& model_;
+  const face::FaceModel& model_;
   render::Renderer renderer_;
   Eigen::VectorXd coeffs_;  // C: the last estimated coefficients (held through empty frames)
 };
@@ -93,11 +93,11 @@ std::pair<int, int> FrameRateAsRational(double fps);
 /// Renders the whole movie (.mp4: H.264 + AAC; .mkv: H.264 + PCM) with the audio in the file
 /// at audio_path, or silent when it is empty. Rendering and encoding overlap (the writer
 /// encodes on its own thread).
-AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive,
+AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& drive,
                               const std::optional<std::filesystem::path>& audio_path,
                               const std::filesystem::path& output, const AnimateOptions& options);
 /// The same with audio already in memory; audio_name names it in errors.
-AnimateSummary AnimateToMovie(const FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
+AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& drive, corpus::Audio audio,
                               const std::string& audio_name, const std::filesystem::path& output,
                               const AnimateOptions& options);
 
@@ -119,20 +119,20 @@ struct TrackSpeech {
 /// `face` to be its own face model (fingerprint). `face` may be null for a marker model
 /// (head motion then removed by marker role).
 TrackSpeech SpeechFromTrack(const acoustics::FaceAcousticModel& acoustic_model, const std::string& model_name,
-                            const corpus::MarkerTrack& track, const std::string& track_name, const FaceModel* face,
-                            const std::vector<PhoneSegment>& phones = {}, const std::vector<PhoneSegment>& words = {},
+                            const corpus::MarkerTrack& track, const std::string& track_name, const face::FaceModel* face,
+                            const std::vector<frontend::PhoneSegment>& phones = {}, const std::vector<frontend::PhoneSegment>& words = {},
                             int output_rate_hz = 16000);
 
 /// The phone tier (and the word tier, if any) of a label file (TextGrid, .lab, .json) as
 /// segments for SpeechFromTrack. Throws InputError(path, …) when there is no phone tier or it
 /// is empty.
 struct LabelSegments {
-  std::vector<PhoneSegment> phones, words;
+  std::vector<frontend::PhoneSegment> phones, words;
 };
 LabelSegments ReadLabelSegments(const std::filesystem::path& path);
 
 /// Renders the frame at time_s to a PNG still.
-void AnimateStill(const FaceModel& model, const FaceDrive& drive, double time_s,
+void AnimateStill(const face::FaceModel& model, const FaceDrive& drive, double time_s,
                   const std::filesystem::path& output, const AnimateOptions& options);
 
 }  // namespace viaface::synth

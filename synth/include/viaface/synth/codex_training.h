@@ -11,7 +11,7 @@
 #include "viaface/codex/codex.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/synth/face_model.h"
+#include "viaface/face/face_model.h"
 
 namespace viaface::synth {
 
@@ -24,7 +24,7 @@ inline constexpr double kDefaultCodexErrorBoundMm = 0.5;
 
 struct CodexTrainingOptions {
   codex::ChannelBasis basis = codex::ChannelBasis::kFaceCoefficients;
-  const FaceModel* model = nullptr;   // required for the coefficient basis; optional for markers
+  const face::FaceModel* model = nullptr;   // required for the coefficient basis; optional for markers
   codex::CodexBuildOptions build;
   std::vector<std::string> exclude;   // utterance ids left out (held-out evaluation)
   double head_motion_s = 30.0;        // natural head motion kept for synthesis (from the longest utterances)
@@ -32,7 +32,7 @@ struct CodexTrainingOptions {
 
 /// The options of the default codexes: coefficient basis of `model`, kDefaultCodexErrorBoundMm,
 /// no time refinement, 2 threads, 30 s of head motion.
-CodexTrainingOptions DefaultCodexTrainingOptions(const FaceModel& model);
+CodexTrainingOptions DefaultCodexTrainingOptions(const face::FaceModel& model);
 
 /// The options as the free text kept in CodexProvenance::build_options (and in the default
 /// codex's cache key): basis, bound, refinement, smallest interval, head motion, excluded ids.
@@ -74,11 +74,11 @@ codex::Codex BuildCodexFromCorpus(const corpus::Corpus& corpus, const CodexTrain
                                   codex::CodexBuildSummary* summary = nullptr);
 
 struct DefaultCodex {
-  std::filesystem::path path;  // cache file, e.g. …/codex/default-en-<key>.codex
-  bool generated = false;
+  std::filesystem::path path;     // cache file, e.g. …/codex/default-en-<key>.codex
+  bool generated = false;         // this call built the codex
+  bool corpus_generated = false;  // this call made the default corpus it was built from
 };
-/// Where codexes are cached: $VIAFACE_CACHE/codex, else $XDG_CACHE_HOME/viaface/codex, else
-/// ~/.cache/viaface/codex (the same base as the default corpora).
+/// Where codexes are cached: base::CacheDir("codex").
 std::filesystem::path CodexCacheDir();
 
 /// The default codex of a language ("en" | "ja"; UsageError otherwise) for this model: built
@@ -86,10 +86,11 @@ std::filesystem::path CodexCacheDir();
 /// CodexCacheDir() as default-<language>-<key>.codex, key = the first 16 hex digits of SHA-256
 /// over the corpus root's name (itself a hash of scripts, model and simulator), the language,
 /// kCodexBuilderVersion, codex::kCodexFileVersion, FaceModelFingerprint(model) and the options
-/// text. Written atomically (temporary file + rename), so a concurrent second process at worst
-/// builds it twice.
-/// progress (may be empty) is called with stage "corpus" (0 / 1, 1 / 1) and "codex" (utterances).
-DefaultCodex EnsureDefaultCodex(const FaceModel& model, const std::string& language,
+/// text. Made by base::EnsureCachedArtefact (temporary file + rename, under a lock: two processes
+/// on a cold cache build it once, the second waiting for the first).
+/// progress (may be empty) is called with stage "corpus" (0 / 1, 1 / 1), "codex" (utterances) and
+/// kWaitingStage while another process makes the corpus or the codex.
+DefaultCodex EnsureDefaultCodex(const face::FaceModel& model, const std::string& language,
                                 const std::function<void(const std::string& stage, int done, int total)>& progress = {});
 
 }  // namespace viaface::synth

@@ -5,10 +5,11 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
-#include "viaface/synth/face_model.h"
+#include "viaface/face/face_model.h"
 #include "viaface/synth/gestural_model.h"
 
 namespace viaface::synth {
@@ -70,7 +71,7 @@ struct SimulationSummary {
 /// seed). out_dir is created; a file it writes never replaces one partially (atomic writes).
 /// Deterministic: the same model, script and options give byte-identical files. Throws
 /// InputError for a sentence a front end cannot read (naming the sentence id).
-SimulationSummary SimulateCorpus(const FaceModel& model, const SimulationScript& script,
+SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationScript& script,
                                  const std::filesystem::path& out_dir, const SimulationOptions& options = {});
 
 struct DefaultCorpusOptions {
@@ -81,6 +82,8 @@ struct DefaultCorpusOptions {
   /// binary, else the source tree's data/corpus.
   std::filesystem::path script_dir;
   SimulationOptions simulation;  // seed etc.; `languages` chooses which corpora are made
+  /// Called when another process is making the same corpus and this one waits for it.
+  std::function<void()> on_wait;
 };
 
 struct DefaultCorpus {
@@ -90,10 +93,20 @@ struct DefaultCorpus {
   bool generated = false;      // false: found in the cache
 };
 
-/// Returns the default corpus for this model, generating it on first use (into a temporary folder
-/// renamed into place, so a failed run leaves no half corpus). The English script is
+/// Returns the default corpus for this model, generating it on first use (base::EnsureCachedArtefact:
+/// into a temporary folder renamed into place, so a failed run leaves no half corpus, under a lock,
+/// so two processes on a cold cache make it once). The English script is
 /// data/corpus/script_en.txt (≥ 300 sentences), the Japanese data/corpus/script_ja.txt (≥ 50).
-DefaultCorpus EnsureDefaultCorpus(const FaceModel& model, const DefaultCorpusOptions& options = {});
+DefaultCorpus EnsureDefaultCorpus(const face::FaceModel& model, const DefaultCorpusOptions& options = {});
+
+/// The stage a (stage, done, total) progress callback is given while this process waits for
+/// another one that is making the same cached artefact.
+inline constexpr const char* kWaitingStage = "waiting for another viaface process";
+
+/// EnsureDefaultCorpus (default options) reporting to a progress callback (may be empty): stage
+/// "corpus" 0 / 1 before and 1 / 1 after, kWaitingStage while another process makes it.
+DefaultCorpus EnsureDefaultCorpusWithProgress(
+    const face::FaceModel& model, const std::function<void(const std::string& stage, int done, int total)>& progress);
 
 /// The folder of the project's corpus scripts (see DefaultCorpusOptions::script_dir).
 std::filesystem::path DefaultScriptDir();

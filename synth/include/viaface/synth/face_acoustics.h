@@ -18,8 +18,8 @@
 #include "viaface/acoustics/speech_synthesis.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/corpus_manifest.h"
-#include "viaface/synth/face_model.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/face/face_model.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::synth {
 
@@ -43,7 +43,7 @@ struct FaceAcousticInputs {
   /// all of the model's face markers is registered into the model's frame in the model's marker
   /// order (synth::ChannelsFromTrack), which is what `say` produces; without one (--face none),
   /// head motion is removed by marker role and the track's own face markers are kept (MOCHA).
-  const FaceModel* model = nullptr;
+  const face::FaceModel* model = nullptr;
   /// Marker basis: the face markers to use, in this order (empty: every face marker), e.g.
   /// {"UL", "LL", "LI"} for the lip and jaw coils of MOCHA-TIMIT. With a model, a list that is
   /// exactly FaceMarkerNames(model) is read through the model like the empty list (when the
@@ -131,10 +131,10 @@ FaceAcousticTrainingResult TrainFaceAcoustics(const corpus::Corpus& corpus, cons
 /// `face` must be given for a coefficient model (and must match its fingerprint).
 acoustics::VarianceExplained EvaluateFaceAcoustics(const acoustics::FaceAcousticModel& model, const corpus::Corpus& corpus,
                                                    const std::vector<std::string>& ids, bool all,
-                                                   const FaceModel* face, int* utterances = nullptr);
+                                                   const face::FaceModel* face, int* utterances = nullptr);
 
 /// The options a model was trained with, rebuilt from its metadata_json (inputs.model = face).
-FaceAcousticCorpusOptions CorpusOptionsOfModel(const acoustics::FaceAcousticModel& model, const FaceModel* face);
+FaceAcousticCorpusOptions CorpusOptionsOfModel(const acoustics::FaceAcousticModel& model, const face::FaceModel* face);
 
 /// The language of the corpus the model was trained on (metadata), "en" when unknown.
 std::string LanguageOfModel(const acoustics::FaceAcousticModel& model);
@@ -147,7 +147,7 @@ void CheckModelInputs(const acoustics::FaceAcousticModel& model, const std::vect
 
 /// The model's input names for the marker basis of a face model: "NAME.x/.y/.z" of
 /// FaceMarkerNames(model), the column order of say's and animate's face markers.
-std::vector<std::string> FaceMarkerInputNames(const FaceModel& model);
+std::vector<std::string> FaceMarkerInputNames(const face::FaceModel& model);
 
 /// Speech from face markers (F × 3M, mm, in the model's input order, at fps): the model's
 /// prediction (markers resampled linearly to the model's frame rate when fps differs, the
@@ -181,8 +181,8 @@ double PhoneVoicing(const std::string& phone, const std::string& language, doubl
 /// before the first phone and after each pause ≥ phrase_pause_s; an accent command on the first
 /// vowel of each content word (a word not in a short function-word list; English), or lacking
 /// words (or for Japanese) on every 3rd vowel. language "en" | "ja".
-acoustics::ExcitationTrack ExcitationFromPhones(const std::vector<PhoneSegment>& phones, const std::string& language,
-                                                const std::vector<PhoneSegment>& words, int frame_count, double fps,
+acoustics::ExcitationTrack ExcitationFromPhones(const std::vector<frontend::PhoneSegment>& phones, const std::string& language,
+                                                const std::vector<frontend::PhoneSegment>& words, int frame_count, double fps,
                                                 const ExcitationOptions& options = {});
 
 /// Excitation without labels (speech from measured markers alone): a plain declination contour
@@ -196,24 +196,26 @@ acoustics::ExcitationTrack ExcitationFromLogRms(const Eigen::VectorXd& log_rms, 
 acoustics::ExcitationTrack ExcitationFromPitch(const acoustics::PitchTrack& pitch);
 
 struct DefaultAcousticModel {
-  std::filesystem::path path;  // cache file, e.g. …/acoustics/default-en-<key>.acm
-  bool generated = false;
+  std::filesystem::path path;     // cache file, e.g. …/acoustics/default-en-<key>.acm
+  bool generated = false;         // this call trained the model
+  bool corpus_generated = false;  // this call made the default corpus it was trained on
 };
 /// The options of the default models: marker basis of `model` (FaceMarkerInputNames order, read
 /// through the model so every utterance is in the model's head frame), ±8 context frames, no PCA
 /// (every stacked input; ridge regularises), utterance split with seed 1 and 0.2 held out, every
 /// utterance of the corpus (about 25 s on one core for the 762 English ones). Chosen by the
 /// sweep in docs/acoustics.md.
-FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const FaceModel& model);
+FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const face::FaceModel& model);
 
 /// The default model of a language ("en" | "ja"; UsageError otherwise) for this face model:
-/// trained on EnsureDefaultCorpus's corpus of the language on first use, cached beside the
-/// codexes (CodexCacheDir()/../acoustics) as default-<language>-<key>.acm, key = the first 16
-/// hex digits of SHA-256 over the corpus root's name, the language, kFaceAcousticsBuilderVersion,
-/// FaceModelFingerprint(model) and the options. Written atomically. progress: "corpus", then
-/// TrainFaceAcoustics's stages.
+/// trained on EnsureDefaultCorpus's corpus of the language on first use, cached in
+/// base::CacheDir("acoustics") as default-<language>-<key>.acm, key = the first 16 hex digits of
+/// SHA-256 over the corpus root's name, the language, kFaceAcousticsBuilderVersion,
+/// FaceModelFingerprint(model) and the options. Made by base::EnsureCachedArtefact (atomic, locked:
+/// built once however many processes ask). progress: "corpus", then TrainFaceAcoustics's stages,
+/// kWaitingStage while another process makes the corpus or the model.
 DefaultAcousticModel EnsureDefaultAcousticModel(
-    const FaceModel& model, const std::string& language,
+    const face::FaceModel& model, const std::string& language,
     const std::function<void(const std::string& stage, int done, int total)>& progress = {});
 
 }  // namespace viaface::synth

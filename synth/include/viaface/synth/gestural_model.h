@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "viaface/corpus/marker_track.h"
-#include "viaface/synth/face_model.h"
-#include "viaface/synth/flite_speech.h"
+#include "viaface/face/face_model.h"
+#include "viaface/frontend/flite_speech.h"
 
 namespace viaface::synth {
 
@@ -59,7 +59,7 @@ struct GestureVariation {
 /// Posture weights over time: F × K (K = model postures, rows sum to 1), F = frames at rate_hz
 /// covering [0, last phone end]. Bilabial closure is not yet enforced here (see below).
 Eigen::MatrixXd GesturePostureWeights(const std::vector<std::string>& posture_names,
-                                      const GestureTable& table, const std::vector<PhoneSegment>& phones,
+                                      const GestureTable& table, const std::vector<frontend::PhoneSegment>& phones,
                                       const GesturalModelOptions& options = {},
                                       const GestureVariation& variation = {});
 
@@ -74,8 +74,8 @@ struct GestureSummary {
 /// weights, so each frame is (markers of the K postures) × weights. Bilabial closure is enforced:
 /// in each bilabial phone the frame of smallest lip aperture is pulled (in posture space, toward
 /// the phone's own closed target, neighbours eased in) until the aperture is within tolerance.
-corpus::MarkerTrack AnimateGestures(const FaceModel& model, const GestureTable& table,
-                                    const std::vector<PhoneSegment>& phones,
+corpus::MarkerTrack AnimateGestures(const face::FaceModel& model, const GestureTable& table,
+                                    const std::vector<frontend::PhoneSegment>& phones,
                                     const GesturalModelOptions& options = {},
                                     const GestureVariation& variation = {}, GestureSummary* summary = nullptr);
 

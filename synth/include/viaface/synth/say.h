@@ -14,9 +14,9 @@
 #include "viaface/codex/codex.h"
 #include "viaface/codex/unit_selection.h"
 #include "viaface/corpus/marker_track.h"
+#include "viaface/face/face_model.h"
+#include "viaface/frontend/front_end.h"
 #include "viaface/synth/animate.h"
-#include "viaface/synth/face_model.h"
-#include "viaface/synth/front_end.h"
 
 namespace viaface::synth {
 
@@ -40,8 +40,8 @@ struct SayProgress {
 };
 
 struct SayOptions {
-  Language language = Language::kEnglish;  // the caller resolves auto with DetectLanguage
-  FrontEndOptions front_end;               // rate; waveform set from audio
+  frontend::Language language = frontend::Language::kEnglish;  // the caller resolves auto with DetectLanguage
+  frontend::FrontEndOptions front_end;               // rate; waveform set from audio
   SayAudio audio = SayAudio::kTts;
   HeadMode head;                           // natural: the codex's head motion, looped back and forth
   double fps = 60.0;
@@ -49,7 +49,7 @@ struct SayOptions {
   std::string x264_preset = "veryfast";
   int crf = 20;
   codex::SelectionOptions selection;
-  std::string phone_mapping_file;          // optional (front_end.h CheckPhoneMapping)
+  std::string phone_mapping_file;          // optional (phone_mapping.h CheckPhoneMapping)
   SayAlso also;
   /// --audio face: the face-to-acoustics model (synth/face_acoustics.h) of the codex's face
   /// markers; its name in errors; the rate of the speech it makes.
@@ -108,7 +108,7 @@ struct SaySummary {
 /// two chunks at a time, plus the labels (for --also textgrid) and via points (--also vpt).
 /// The movie and the side files appear together at the end (temporary files renamed once
 /// everything is written); a failure leaves none of them and no existing file is touched.
-SaySummary SayToMovie(const FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
+SaySummary SayToMovie(const face::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                       const std::string& text, const std::filesystem::path& output, const SayOptions& options);
 
 /// The lips meet in every /p b m/ (a stop needs the closure); minimum-jerk splines through
@@ -164,7 +164,7 @@ struct PhoneTrajectory {
 };
 PhoneTrajectory SynthesiseTrajectory(const codex::Codex& codex, const std::vector<codex::TargetPhone>& phones,
                                      double fps, const codex::SelectionOptions& selection = {},
-                                     const FaceModel* retarget_to = nullptr, bool close_bilabials = true);
+                                     const face::FaceModel* retarget_to = nullptr, bool close_bilabials = true);
 
 /// How codex face markers become a model's face markers: model row j takes codex marker
 /// source[j] (−1: none, a gap), plus offset (3Mf, zero when identity).
@@ -176,7 +176,7 @@ struct MarkerRetarget {
   std::vector<std::string> names;  // Mf model face-marker names
 };
 /// Throws InputError(codex name, "markers", …) naming the codex marker the model lacks and the model.
-MarkerRetarget RetargetToModel(const codex::Codex& codex, const FaceModel& model,
+MarkerRetarget RetargetToModel(const codex::Codex& codex, const face::FaceModel& model,
                                const std::string& codex_name = "codex");
 
 /// The codex's natural head motion as the renderer's pose per output frame (--head natural or

@@ -10,8 +10,8 @@
 #include "viaface/codex/viapoint_encoder.h"
 #include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/marker_track.h"
+#include "viaface/face/face_model.h"
 #include "viaface/synth/animate.h"
-#include "viaface/synth/face_model.h"
 
 namespace viaface::synth {
 
@@ -45,7 +45,7 @@ struct ViaPointChannelOptions {
   /// through PrepareFaceDrive (head motion removed, registered into the model's frame, the
   /// model's marker order); otherwise head motion is removed by role and the track's own face
   /// markers are kept, so any marker set (e.g. MOCHA-TIMIT coils) works without a face model.
-  const FaceModel* model = nullptr;
+  const face::FaceModel* model = nullptr;
   /// Marker basis: the face markers to keep, in this order (empty: every face marker). Naming a
   /// marker the track does not have, or a head marker, is an InputError.
   std::vector<std::string> markers;
@@ -61,11 +61,11 @@ ViaPointChannels ChannelsFromTrack(const corpus::MarkerTrack& track, const std::
 /// Hex SHA-256 (first 128 bits) over the model's mean, components, face-marker mean, marker
 /// basis and face-marker names: two models give the same fingerprint only if a coefficient
 /// stream means the same markers under both.
-std::string FaceModelFingerprint(const FaceModel& model);
+std::string FaceModelFingerprint(const face::FaceModel& model);
 /// Hex SHA-256 (first 128 bits) over the marker names in order (the marker basis).
 std::string MarkerSetFingerprint(const std::vector<std::string>& marker_names);
 /// The face-marker names of a model, in FaceMarkerIndices() order.
-std::vector<std::string> FaceMarkerNames(const FaceModel& model);
+std::vector<std::string> FaceMarkerNames(const face::FaceModel& model);
 
 /// What `viaface viapoint encode` does: error spec in mm on the face markers (through the output
 /// map for coefficients), the header, and the encoder's default smallest via-point interval
@@ -83,11 +83,11 @@ codex::RateDistortionInput ToRateDistortionInput(const ViaPointChannels& channel
 /// coefficient basis has no model, when the fingerprint does not match the model given (naming
 /// both), or when channel names are not NAME.x/.y/.z triples for the marker basis.
 corpus::MarkerTrack DecodeViaPointMarkers(const codex::ViaPointStream& stream, double rate_hz,
-                                          const FaceModel* model, const std::string& stream_name);
+                                          const face::FaceModel* model, const std::string& stream_name);
 
 /// The decoded stream as the drive of `animate`: the model's face markers at fps, head fixed.
 /// Throws InputError (as above, and when the stream lacks a face marker the model needs).
-FaceDrive FaceDriveFromViaPoints(const codex::ViaPointStream& stream, const FaceModel& model, double fps,
+FaceDrive FaceDriveFromViaPoints(const codex::ViaPointStream& stream, const face::FaceModel& model, double fps,
                                  const std::string& stream_name);
 
 }  // namespace viaface::synth

@@ -1,0 +1,106 @@
+// Faces imported as a blendshape rig (a base mesh plus named sparse shape deltas) and a
+// posture recipe that mixes the shapes into the paper's key postures:
+// posture_k = base + Σ_s w_ks · delta_s, then cut down to the parts the recipe keeps.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <limits>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "viaface/face/face_model.h"
+#include "viaface/face/obj_io.h"
+
+namespace viaface::face {
+
+/// One shape of a rig as a sparse delta from the base mesh.
+struct BlendShape {
+  std::string name;
+  std::vector<int> vertices;   // S moved vertices, increasing
+  Eigen::Matrix3Xd deltas_mm;  // 3 × S
+};
+
+/// Reads a MakeHuman / TalkingHead `.target` file: one `index dx dy dz` line per moved vertex,
+/// `#` comments, deltas in the base mesh's units (scaled by units_to_mm). An empty file is a
+/// valid zero shape. Throws InputError naming the file and line (bad number, index ≥ vertex_count).
+BlendShape ReadTargetFile(const std::filesystem::path& path, int vertex_count, double units_to_mm);
+
+/// The delta shape − neutral of two meshes of one topology (ICT-FaceKit expression OBJs),
+/// keeping vertices that move more than tolerance_mm. Throws InputError when the topologies differ.
+BlendShape BlendShapeFromMeshes(const std::string& name, const ObjMesh& neutral, const ObjMesh& shape,
+                                const std::filesystem::path& shape_file, double tolerance_mm = 0.0);
+
+struct BlendshapeRig {
+  ObjMesh base;                    // positions in mm
+  std::vector<BlendShape> shapes;
+
+  /// The shape named `name`, or nullptr.
+  const BlendShape* Find(const std::string& name) const;
+  /// base + Σ weight · delta over the named shapes: 3 × N, in mm. Aborts on an unknown name
+  /// (recipes are validated against the rig before this is called).
+  Eigen::Matrix3Xd Apply(const std::map<std::string, double>& weights) const;
+};
+
+/// Which polygons of the rig a face keeps, and with which material. A polygon belongs to the
+/// first part all of whose given conditions it meets; polygons of no part are dropped.
+struct RecipePart {
+  std::string name;
+  std::string material = "skin";           // a render material name (StandardMaterial)
+  std::vector<std::string> groups;         // OBJ `g` names (empty: any)
+  std::vector<std::string> obj_materials;  // OBJ `usemtl` names (empty: any)
+  int first_polygon = 0;                   // inclusive polygon range of the base OBJ
+  int last_polygon = std::numeric_limits<int>::max();
+  double min_y_mm = -std::numeric_limits<double>::infinity();  // every corner at or above this height
+  double min_z_mm = -std::numeric_limits<double>::infinity();  // polygon centroid at or in front of this depth
+};
+
+/// A recipe file (JSON; '_' keys are comments):
+/// { "name": "ict",
+///   "rig": { "base": "ict-facekit/generic_neutral_mesh.obj", "shapes": "ict-facekit", "format": "obj" },
+///   "units_to_mm": 10, "shape_tolerance_mm": 0.01,
+///   "markers": "markers.json",
+///   "postures": { "a": {"jawOpen": 0.5}, ..., "relaxed": {} },
+///   "parts": [ {"name": "teeth", "material": "teeth", "polygons": [17006, 21495]}, ... ] }
+/// "format" is "obj" (shape = <shapes>/<name>.obj, full mesh) or "target" (shape =
+/// <dir>/<name>.target for the first dir of "shapes" (a string or a list) that has it).
+/// Rig paths are relative to the assets folder, "markers" to the recipe's folder.
+struct PostureRecipe {
+  std::filesystem::path file;                 // the recipe's own path (for messages and hashing)
+  std::string name;
+  std::filesystem::path rig_base;             // relative to the assets folder
+  std::vector<std::filesystem::path> shape_dirs;
+  std::string shape_format = "obj";           // "obj" | "target"
+  double shape_tolerance_mm = 0.0;            // "obj" shapes: per-vertex moves up to this are scan noise, dropped
+  double units_to_mm = 1.0;
+  std::filesystem::path markers;              // absolute (resolved against the recipe's folder)
+  std::vector<std::string> posture_names;     // canonical order
+  std::vector<std::map<std::string, double>> posture_weights;  // K: shape name → weight
+  std::vector<RecipePart> parts;              // empty: keep every polygon, material "skin"
+  std::string units_note;
+};
+
+/// Reads and validates a recipe (all 8 canonical postures present, weights finite). Throws InputError.
+PostureRecipe ReadPostureRecipe(const std::filesystem::path& path);
+
+/// Loads the rig's base mesh and exactly the shapes the recipe uses from assets_dir.
+BlendshapeRig LoadRecipeRig(const PostureRecipe& recipe, const std::filesystem::path& assets_dir);
+
+/// Timings and counts of the last build, for reports and benchmarks.
+struct RigFaceSummary {
+  double load_s = 0.0;      // reading the base mesh and shapes
+  double build_s = 0.0;     // mixing postures, cutting parts
+  int shapes_loaded = 0;
+  int rig_vertices = 0;     // before cutting
+  int kept_vertices = 0;    // after cutting and compact renumbering
+  int uv_conflicts = 0;     // base-mesh vertices with several UVs (first kept)
+};
+
+/// The face of a recipe: postures mixed from the rig, polygons cut to the recipe's parts,
+/// vertices renumbered compactly (in their original order), markers (given in the base mesh's
+/// numbering) remapped. Throws InputError when a marker sits on a dropped vertex.
+FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem::path& assets_dir,
+                             RigFaceSummary* summary = nullptr);
+
+}  // namespace viaface::face

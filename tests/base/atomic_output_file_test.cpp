@@ -1,0 +1,83 @@
+#include "viaface/base/atomic_output_file.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <string>
+
+#include "test_assets.h"
+#include "viaface/base/error.h"
+
+namespace viaface::base {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Contents(const fs::path& path) {
+  std::ifstream stream(path);
+  return std::string((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
+}
+
+class AtomicOutputFileTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = viaface::testing::ScratchDir("atomic"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(AtomicOutputFileTest, TemporaryIsAHiddenSiblingAndCommitRenamesIt) {
+  const fs::path path = dir_ / "movie.mp4";
+  AtomicOutputFile output(path);
+  EXPECT_EQ(output.temp_path().parent_path(), dir_);
+  const std::string name = output.temp_path().filename().string();
+  EXPECT_EQ(name.rfind(".movie.mp4.tmp-" + std::to_string(::getpid()) + "-", 0), 0u) << name;
+  std::ofstream(output.temp_path()) << "new";
+  EXPECT_FALSE(fs::exists(path));
+  output.Commit();
+  EXPECT_TRUE(output.committed());
+  EXPECT_EQ(Contents(path), "new");
+  EXPECT_FALSE(fs::exists(output.temp_path()));
+}
+
+TEST_F(AtomicOutputFileTest, UncommittedOutputIsRemovedAndTheOldFileKept) {
+  const fs::path path = dir_ / "take.csv";
+  std::ofstream(path) << "old";
+  fs::path temp;
+  {
+    AtomicOutputFile output(path);
+    temp = output.temp_path();
+    std::ofstream(temp) << "half-writ";
+  }  // no Commit: as if the writer had thrown
+  EXPECT_FALSE(fs::exists(temp));
+  EXPECT_EQ(Contents(path), "old");
+}
+
+TEST_F(AtomicOutputFileTest, CommitReplacesAnExistingFile) {
+  const fs::path path = dir_ / "take.csv";
+  std::ofstream(path) << "old";
+  AtomicOutputFile output(path);
+  std::ofstream(output.temp_path()) << "new";
+  output.Commit();
+  EXPECT_EQ(Contents(path), "new");
+}
+
+TEST_F(AtomicOutputFileTest, TwoOutputsToOnePathGetDistinctTemporaries) {
+  AtomicOutputFile a(dir_ / "x.wav"), b(dir_ / "x.wav");
+  EXPECT_NE(a.temp_path(), b.temp_path());
+}
+
+TEST_F(AtomicOutputFileTest, MissingFolderOrUnwrittenTemporaryIsAnInputError) {
+  try {
+    AtomicOutputFile output(dir_ / "nowhere" / "x.csv");
+    FAIL() << "no error";
+  } catch (const InputError& error) {
+    EXPECT_NE(std::string(error.what()).find("x.csv"), std::string::npos) << error.what();
+    EXPECT_NE(std::string(error.what()).find("does not exist"), std::string::npos) << error.what();
+  }
+  AtomicOutputFile output(dir_ / "y.csv");
+  EXPECT_THROW(output.Commit(), InputError);
+  EXPECT_FALSE(fs::exists(dir_ / "y.csv"));
+}
+
+}  // namespace
+}  // namespace viaface::base

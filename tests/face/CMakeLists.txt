@@ -1,0 +1,2 @@
+viaface_test_executable(face face)
+viaface_discover_tests(face_test face unit)

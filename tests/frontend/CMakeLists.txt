@@ -1,0 +1,2 @@
+viaface_test_executable(frontend frontend)
+viaface_discover_tests(frontend_test frontend unit)
