@@ -16,3 +16,7 @@ add_executable(viaface
   command_acoustics.cpp)
 target_link_libraries(viaface PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)
+# CLI11 2.1 is header-only and costs ~9 s of compiler time in every file that includes it (its
+# virtual functions are emitted in each): a unity build of two batches compiles it twice
+# instead of twelve times (measured: see the README's build figures).
+set_target_properties(viaface PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)

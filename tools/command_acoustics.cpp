@@ -34,7 +34,9 @@
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace acoustics_command {
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -354,9 +356,10 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   }
 }
 
-}  // namespace
+}  // namespace acoustics_command
 
 void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace acoustics_command;
   auto* ac = app.add_subcommand("acoustics", "The linear face-to-acoustics model and speech from face motion")
                  ->require_subcommand(1);
 

@@ -40,7 +40,9 @@ Eigen::Vector3f ParseColour(const std::string& text) {
   return linear;
 }
 
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace animate_command {
 
 struct AnimateArgs {
   std::string markers, viapoints, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
@@ -153,9 +155,10 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   }
 }
 
-}  // namespace
+}  // namespace animate_command
 
 void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
+  using namespace animate_command;
   auto args = std::make_shared<AnimateArgs>();
   auto* cmd = app.add_subcommand("animate",
                                  "Drive the face from measured marker trajectories and mux the recording's audio.\n"

@@ -8,7 +8,9 @@
 #include "viaface/face/face_catalog.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace assets_command {
 
 void PrintStatus(const std::filesystem::path& dir) {
   const auto status = face::CheckAssets(dir);
@@ -22,9 +24,10 @@ void PrintStatus(const std::filesystem::path& dir) {
   std::printf("default face (--face auto): %s\n", face::AutoFaceName(dir).c_str());
 }
 
-}  // namespace
+}  // namespace assets_command
 
 void AddAssetsCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace assets_command;
   auto* assets = app.add_subcommand("assets", "Third-party faces and recordings (ICT-FaceKit, MakeHuman, ...)")
                      ->require_subcommand(1);
   auto dir = std::make_shared<std::string>();

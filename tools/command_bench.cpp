@@ -26,7 +26,9 @@
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace bench_command {
 
 struct BenchArgs {
   std::vector<std::string> faces{"builtin", "ict"};
@@ -165,9 +167,10 @@ void RunBenchViaPoint(const BenchViaPointArgs& args, const GlobalOptions& global
   std::printf("coded: %.2f arrays/s, %.1f bits/s\n", arrays / seconds, bits / seconds);
 }
 
-}  // namespace
+}  // namespace bench_command
 
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace bench_command;
   auto* bench = app.add_subcommand("bench", "Benchmarks that print figures and the machine")->require_subcommand(1);
   auto args = std::make_shared<BenchArgs>();
   auto* r = bench->add_subcommand("render",

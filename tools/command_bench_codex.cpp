@@ -34,7 +34,9 @@
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace bench_codex_command {
 
 using Clock = std::chrono::steady_clock;
 double SecondsSince(Clock::time_point start) { return std::chrono::duration<double>(Clock::now() - start).count(); }
@@ -414,9 +416,10 @@ void RunBenchCodex(const BenchCodexArgs& args, const GlobalOptions& global) {
   }
 }
 
-}  // namespace
+}  // namespace bench_codex_command
 
 void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global) {
+  using namespace bench_codex_command;
   auto args = std::make_shared<BenchCodexArgs>();
   auto* c = bench.add_subcommand(
       "codex",

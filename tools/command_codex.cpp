@@ -24,7 +24,9 @@
 #include "viaface/synth/codex_training.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace codex_command {
 
 std::string ThousandsOf(long long n) {
   std::string digits = std::to_string(n < 0 ? -n : n), out;
@@ -209,9 +211,10 @@ void RunDump(const DumpArgs& args, const GlobalOptions& global) {
   if (!global.quiet) std::fprintf(stderr, "viaface: wrote %s (%zu bytes)\n", args.output.c_str(), json.size());
 }
 
-}  // namespace
+}  // namespace codex_command
 
 void AddCodexCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace codex_command;
   auto* cx = app.add_subcommand("codex", "The triphone codex of via-point arrays that `say` concatenates")
                  ->require_subcommand(1);
 

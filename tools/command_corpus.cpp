@@ -23,7 +23,9 @@
 #include "viaface/synth/corpus_simulation.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace corpus_command {
 
 // Words → phones with the project's front ends, for the text checks and coverage.
 corpus::PhoneTranscriber TranscriberFor(const std::string& language) {
@@ -365,9 +367,10 @@ void RunSelect(const SelectArgs& args, const GlobalOptions& global) {
        " s");
 }
 
-}  // namespace
+}  // namespace corpus_command
 
 void AddCorpusCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace corpus_command;
   auto* corpus = app.add_subcommand("corpus", "Recited corpora: check, describe, import, align, simulate")
                      ->require_subcommand(1);
 

@@ -15,7 +15,9 @@
 #include "viaface/synth/animate.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace demo_command {
 
 // flite phone → the nearest of the eight canonical postures.
 std::string PostureForPhone(const std::string& phone) {
@@ -58,9 +60,10 @@ void RunDemo(const DemoArgs& args, const GlobalOptions& global) {
                  summary.frames, model.name().c_str());
 }
 
-}  // namespace
+}  // namespace demo_command
 
 void AddDemoCommand(CLI::App& app, const GlobalOptions& global) {
+  using namespace demo_command;
   auto args = std::make_shared<DemoArgs>();
   auto* cmd = app.add_subcommand("demo",
                                  "A first movie from the built-in defaults: flite speech, the face posed per phone.\n"

@@ -12,7 +12,9 @@
 #include "viaface/face/posture_set_import.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace face_command {
 
 struct BuildArgs {
   bool builtin = false;
@@ -61,9 +63,10 @@ void RunPose(const PoseArgs& args, const GlobalOptions& global) {
                  track.frame_count(), track.rate_hz, track.marker_count(), model.name().c_str());
 }
 
-}  // namespace
+}  // namespace face_command
 
 void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace face_command;
   auto* face = app.add_subcommand("face", "Face models: build, describe, pose")->require_subcommand(1);
 
   auto build = std::make_shared<BuildArgs>();

@@ -29,7 +29,9 @@
 #include "viaface/synth/say.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace say_command {
 
 struct SayArgs {
   std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "builtin", codex;
@@ -343,9 +345,10 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
   }
 }
 
-}  // namespace
+}  // namespace say_command
 
 void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
+  using namespace say_command;
   auto args = std::make_shared<SayArgs>();
   auto* cmd = app.add_subcommand(
       "say",
@@ -402,6 +405,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
 }
 
 void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global) {
+  using namespace say_command;
   auto args = std::make_shared<BenchSayArgs>();
   auto* cmd = bench.add_subcommand(
       "say",

@@ -26,7 +26,9 @@
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::tools {
-namespace {
+// Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
+// several command files share one translation unit.
+namespace viapoint_command {
 
 codex::ErrorMeasure ParseErrorMeasure(const std::string& text) {
   if (text == "rms") return codex::ErrorMeasure::kRms;
@@ -373,9 +375,10 @@ void RunSweep(const SweepArgs& args, const GlobalOptions& global) {
   }
 }
 
-}  // namespace
+}  // namespace viapoint_command
 
 void AddViaPointCommands(CLI::App& app, const GlobalOptions& global) {
+  using namespace viapoint_command;
   auto* vp = app.add_subcommand("viapoint", "Face motion as via-point arrays: .vpt streams and rate-distortion sweeps")
                  ->require_subcommand(1);
 

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the whole test suite with ctest.
-# Data-dependent tests (label `data`) read VIAFACE_ASSETS (../shared/data); without it they skip.
+# Installs what is missing, builds everything (the CLI and every test executable), and runs the
+# whole test suite with ctest. Data tests (label `data`) read VIAFACE_ASSETS (../shared/data);
+# without it they skip, or fail when VIAFACE_REQUIRE_ASSETS=1 (as .ci/run sets).
 #   tools/test.sh            all tests
 #   tools/test.sh -L unit    only the unit tests (any ctest arguments pass through)
 set -euo pipefail
@@ -16,5 +17,5 @@ else
   echo "viaface: VIAFACE_ASSETS not set: tests that need ../shared/data will skip" >&2
 fi
 # Face models built from assets are cached; keep the test cache inside the build tree.
-export VIAFACE_CACHE="$viaface_root/build/test-cache"
-exec ctest --test-dir "$viaface_root/build" --output-on-failure -j 2 "$@"
+export VIAFACE_CACHE="$viaface_build/test-cache"
+exec ctest --test-dir "$viaface_build" --output-on-failure -j "$(nproc 2>/dev/null || echo 2)" "$@"

@@ -2,8 +2,9 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
+#include <algorithm>
 #include <cassert>
+#include <cmath>
 #include <cstdio>
 #include <string>
 
@@ -11,11 +12,20 @@
 
 namespace viaface::corpus {
 
-double RelativeSpread(const Eigen::Matrix3Xd& points) {
-  if (points.cols() < 2) return 0.0;
+PrincipalAxes PrincipalAxesOf(const Eigen::Matrix3Xd& points) {
+  PrincipalAxes axes;
+  if (points.cols() < 2) return axes;
   const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
-  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);  // singular values only
-  const Eigen::Vector3d sigma = svd.singularValues();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen(centred * centred.transpose());
+  for (int k = 0; k < 3; ++k) {  // eigenvalues ascend; rounding may leave a tiny negative one
+    axes.singular_values(k) = std::sqrt(std::max(0.0, eigen.eigenvalues()(2 - k)));
+    axes.directions.col(k) = eigen.eigenvectors().col(2 - k);
+  }
+  return axes;
+}
+
+double RelativeSpread(const Eigen::Matrix3Xd& points) {
+  const Eigen::Vector3d sigma = PrincipalAxesOf(points).singular_values;
   if (!(sigma(0) > 0.0)) return 0.0;
   return sigma(1) / sigma(0);
 }

@@ -1,6 +1,5 @@
 #include "viaface/corpus/corpus_check.h"
 
-#include <Eigen/SVD>
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -8,6 +7,7 @@
 
 #include "viaface/base/error.h"
 #include "viaface/base/utf8.h"
+#include "viaface/corpus/absolute_orientation.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/corpus_stats.h"
 #include "viaface/corpus/marker_file.h"
@@ -255,8 +255,7 @@ void Checker::HeadMarkers(const std::string& file, const MarkerTrack& track) {
   }
   const Eigen::Matrix3Xd centred = points.colwise() - points.rowwise().mean();
   // Largest distance of a marker from the best-fit line through them (the principal axis).
-  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred, Eigen::ComputeFullU);
-  const Eigen::Vector3d axis = svd.matrixU().col(0);
+  const Eigen::Vector3d axis = PrincipalAxesOf(points).directions.col(0);
   double max_distance_mm = 0;
   for (int c = 0; c < centred.cols(); ++c) {
     max_distance_mm = std::max(max_distance_mm, (centred.col(c) - axis * axis.dot(centred.col(c))).norm());

@@ -18,6 +18,18 @@ struct AbsoluteOrientationOptions {
   double min_relative_spread = kMinRelativeSpread;  // see kMinRelativeSpread; in [0, 1)
 };
 
+/// The principal axes of a point set (3 × N) about its mean.
+struct PrincipalAxes {
+  Eigen::Vector3d singular_values = Eigen::Vector3d::Zero();  // of the centred points, descending
+  Eigen::Matrix3d directions = Eigen::Matrix3d::Identity();   // column k: the axis of value k
+};
+
+/// From the eigen decomposition of the 3 × 3 scatter matrix of the centred points (its
+/// eigenvalues are the squared singular values): far cheaper to compile and run than an SVD of
+/// the 3 × N matrix, and exact to about 1e-8 in σ2 / σ1, well past what the tests of degeneracy
+/// here need. Zero spread and the identity for fewer than 2 points.
+PrincipalAxes PrincipalAxesOf(const Eigen::Matrix3Xd& points);
+
 /// σ2 / σ1 of the centred points (3 × N): 0 for coincident or collinear, up to 1 for an isotropic
 /// spread. Returns 0 for fewer than 2 points.
 double RelativeSpread(const Eigen::Matrix3Xd& points);
