@@ -55,9 +55,15 @@ if(VIAFACE_FUZZ)  # libFuzzer targets: tools/fuzz.sh configures a clang build wi
   add_subdirectory(fuzz)
 endif()
 
+# The tests need GoogleTest (tools/test.sh installs it); ./viaface, which builds only the CLI,
+# configures without it.
 if(VIAFACE_BUILD_TESTS)
-  enable_testing()
-  find_package(GTest REQUIRED)
-  include(GoogleTest)
-  add_subdirectory(tests)
+  find_package(GTest)
+  if(GTest_FOUND)
+    enable_testing()
+    include(GoogleTest)
+    add_subdirectory(tests)
+  else()
+    message(STATUS "GoogleTest not found: the tests are not configured (tools/test.sh installs it)")
+  endif()
 endif()

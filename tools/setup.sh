@@ -2,7 +2,7 @@
 # Shared setup for ./viaface and tools/test.sh: install missing Debian packages, configure the
 # Release tree in build/, and build what the caller needs (the CLI alone, or everything), showing
 # one progress line instead of the compiler's output (which goes to build/logs/).
-# Sourced, not run: defines viaface_setup.
+# Sourced, not run: defines viaface_setup_cli (for ./viaface) and viaface_setup_tests (for tools/test.sh).
 
 viaface_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 viaface_build="$viaface_root/build"
@@ -10,12 +10,20 @@ viaface_logs="$viaface_build/logs"
 
 viaface_say() { echo "viaface: $*" >&2; }
 
+# viaface_missing_packages LIST...: the packages of the lists (tools/debian-packages*.txt) that
+# are not installed.
 viaface_missing_packages() {
+  local list wanted=() installed
+  for list in "$@"; do
+    wanted+=($(grep -v '^[[:space:]]*\(#\|$\)' "$viaface_root/tools/$list"))
+  done
+  # One dpkg-query for all (a call per package costs a second on every run).
+  installed=" $(dpkg-query -W -f='${db:Status-Abbrev} ${Package}\n' "${wanted[@]}" 2>/dev/null |
+                awk '$1 == "ii" { sub(/:.*/, "", $2); print $2 }' | tr '\n' ' ') "
   local pkg missing=()
-  while read -r pkg; do
-    [[ -z "$pkg" || "$pkg" == \#* ]] && continue
-    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
-  done < "$viaface_root/tools/debian-packages.txt"
+  for pkg in "${wanted[@]}"; do
+    [[ "$installed" == *" $pkg "* ]] || missing+=("$pkg")
+  done
   echo "${missing[@]}"
 }
 
@@ -25,9 +33,10 @@ viaface_show_log() {
   tail -n "${2:-40}" "$1" >&2
 }
 
+# viaface_install_packages LIST...: apt-get installs what the lists name and the machine lacks.
 viaface_install_packages() {
   local missing
-  missing="$(viaface_missing_packages)"
+  missing="$(viaface_missing_packages "$@")"
   [[ -z "$missing" ]] && return 0
   mkdir -p "$viaface_logs"
   local log="$viaface_logs/apt.log" sudo="" start=$SECONDS
@@ -55,47 +64,67 @@ viaface_configure() {
   fi
 }
 
-# viaface_build TARGET...: builds the targets (none: all) when there is work, with one progress
-# line on a terminal ("viaface: building [12/57] codex/src/codex_file.cpp") and the compiler's
-# output in build/logs/build.log; on failure the errors are shown.
+# viaface_build_targets TARGET...: builds the targets (none: all). Says "building" only when there
+# is work: one progress line on a terminal ("viaface: building [12/57] …"), the compiler's output
+# in build/logs/build.log, and on failure the errors. (A dry run cannot tell: with
+# CONFIGURE_DEPENDS globs it always predicts a CMake re-run.)
 viaface_build_targets() {
-  if ninja -C "$viaface_build" -n "$@" 2>/dev/null | grep -q "^ninja: no work to do"; then
-    return 0
-  fi
   mkdir -p "$viaface_logs"
-  local log="$viaface_logs/build.log" start=$SECONDS status line terminal=0
-  [[ -t 2 ]] && terminal=1
-  viaface_say "building ${*:-everything} (log: build/logs/build.log)"
+  local log="$viaface_logs/build.log" start=$SECONDS status
   : > "$log"
-  # NINJA_STATUS marks ninja's own progress lines; everything else is compiler output.
   set +e
   NINJA_STATUS="@@[%f/%t] " ninja -C "$viaface_build" -j "$(nproc 2>/dev/null || echo 2)" "$@" 2>&1 |
-    while IFS= read -r line; do
-      if [[ "$line" == @@\[* ]]; then
-        if ((terminal)); then
-          line="${line#@@}"
-          printf '\r\033[Kviaface: building %s' "${line:0:$(( ${COLUMNS:-100} - 20 ))}" >&2
-        fi
-      else
-        printf '%s\n' "$line" >> "$log"
-      fi
-    done
+    viaface_show_progress "$log" "${*:-everything}"
   status=${PIPESTATUS[0]}
   set -e
-  ((terminal)) && printf '\r\033[K' >&2
   if ((status != 0)); then
     viaface_say "the build failed; its errors (all in build/logs/build.log):"
     grep -E "error|Error|FAILED" "$log" | head -n 30 >&2
     return 1
   fi
-  viaface_say "built in $((SECONDS - start)) s"
+  if grep -q "^@@built" "$log"; then
+    sed -i '/^@@built/d' "$log"
+    viaface_say "built in $((SECONDS - start)) s"
+  fi
 }
 
-# viaface_setup [TARGET...]: packages, configuration, then the targets (none: everything).
-# VIAFACE_CMAKE_ARGS (e.g. "-DVIAFACE_WERROR=ON", as .ci/run sets) is passed to cmake.
-viaface_setup() {
-  viaface_install_packages
+# Reads ninja's output: status lines (NINJA_STATUS "@@[k/n] ") become one progress line on a
+# terminal, the rest goes to the log. Marks the log "@@built" when a real step ran.
+viaface_show_progress() {
+  local log="$1" what="$2" line announced=0 terminal=0
+  [[ -t 2 ]] && terminal=1
+  while IFS= read -r line; do
+    if [[ "$line" != @@\[* ]]; then
+      printf '%s\n' "$line" >> "$log"
+      continue
+    fi
+    line="${line#@@}"
+    [[ "$line" == *"Re-checking globbed directories"* ]] && continue
+    if ((!announced)); then
+      viaface_say "building $what (log: build/logs/build.log)"
+      echo "@@built" >> "$log"
+      announced=1
+    fi
+    ((terminal)) && printf '\r\033[Kviaface: building %s' "${line:0:$(( ${COLUMNS:-100} - 20 ))}" >&2
+  done
+  ((terminal && announced)) && printf '\r\033[K' >&2
+  return 0
+}
+
+# viaface_setup_cli: what ./viaface needs — the run-time packages and the CLI alone.
+viaface_setup_cli() {
+  viaface_install_packages debian-packages.txt
   # shellcheck disable=SC2086
   viaface_configure ${VIAFACE_CMAKE_ARGS:-}
-  viaface_build_targets "$@"
+  viaface_build_targets viaface
+}
+
+# viaface_setup_tests: what tools/test.sh needs — every package, the tests configured (cmake runs
+# again so that it finds GoogleTest if ./viaface configured the tree before it was installed),
+# everything built. VIAFACE_CMAKE_ARGS (e.g. "-DVIAFACE_WERROR=ON", as .ci/run sets) goes to cmake.
+viaface_setup_tests() {
+  viaface_install_packages debian-packages.txt debian-packages-test.txt
+  # shellcheck disable=SC2086
+  viaface_configure -DVIAFACE_BUILD_TESTS=ON ${VIAFACE_CMAKE_ARGS:-}
+  viaface_build_targets
 }

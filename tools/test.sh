@@ -7,7 +7,7 @@
 set -euo pipefail
 # shellcheck source=setup.sh
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/setup.sh"
-viaface_setup
+viaface_setup_tests
 if [[ -z "${VIAFACE_ASSETS:-}" && -d "$viaface_root/../shared/data" ]]; then
   export VIAFACE_ASSETS="$(cd "$viaface_root/../shared/data" && pwd)"
 fi
