@@ -1,6 +1,8 @@
 # frontend: text → timed phones — the speech types, the flite (English) and espeak-ng (Japanese)
 # voices, English normalisation, Japanese kana and romaji, language detection, chunking for
-# streaming, and recording-script selection. Depends on corpus.
+# streaming, and recording-script selection. Depends on corpus only (corpus::Audio in the speech
+# types; base's errors and UTF-8 through it) and on the two voices; no frontend file includes a
+# codex, face, render, acoustics or synth header.
 file(GLOB FRONTEND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(frontend STATIC ${FRONTEND_SOURCES})
 target_include_directories(frontend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include

@@ -24,7 +24,7 @@
 #include "viaface/corpus/marker_file.h"
 #include "viaface/face/face_catalog.h"
 #include "viaface/frontend/flite_speech.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"

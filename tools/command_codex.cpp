@@ -20,7 +20,9 @@
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/face/face_catalog.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
+#include "viaface/frontend/spoken_chunk.h"
+#include "viaface/frontend/text_chunking.h"
 #include "viaface/synth/codex_training.h"
 
 namespace viaface::tools {

@@ -23,7 +23,7 @@
 #include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/face/face_catalog.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/say.h"

@@ -29,6 +29,7 @@
 #include "viaface/corpus/textgrid.h"
 #include "viaface/face/face_catalog.h"
 #include "viaface/frontend/espeak_speech.h"
+#include "viaface/frontend/flite_speech.h"
 #include "viaface/frontend/japanese_front_end.h"
 
 namespace viaface::synth {

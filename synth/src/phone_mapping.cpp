@@ -8,6 +8,7 @@
 #include "viaface/base/error.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/codex/phone_classes.h"
+#include "viaface/frontend/spoken_chunk.h"
 
 namespace viaface::synth {
 

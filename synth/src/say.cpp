@@ -28,6 +28,7 @@
 #include "viaface/corpus/marker_csv.h"
 #include "viaface/corpus/rigid_transform.h"
 #include "viaface/corpus/textgrid.h"
+#include "viaface/frontend/text_chunking.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/phone_mapping.h"

@@ -10,7 +10,8 @@
 #include "test_assets.h"
 #include "viaface/base/error.h"
 #include "viaface/codex/codex.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
+#include "viaface/frontend/spoken_chunk.h"
 
 namespace viaface::synth {
 namespace {

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "viaface/frontend/flite_speech.h"
 #include "viaface/frontend/japanese_front_end.h"
+#include "viaface/frontend/speech.h"
 
 namespace viaface::frontend {
 

@@ -5,20 +5,9 @@
 #include <string>
 #include <vector>
 
-#include "viaface/corpus/audio.h"
+#include "viaface/frontend/speech.h"
 
 namespace viaface::frontend {
-
-struct PhoneSegment {
-  std::string phone;  // flite's phone name (ARPAbet-like, lower case; "pau" for silence)
-  double start_s = 0, end_s = 0;
-};
-
-struct Speech {
-  corpus::Audio audio;               // mono, flite's rate (16 kHz for the slt voice)
-  std::vector<PhoneSegment> phones;  // contiguous, covering the audio
-  std::vector<PhoneSegment> words;   // the words (phone = the word, lower case), in order
-};
 
 /// Speaks `text` with flite's cmu_us_slt voice. rate: speaking-rate factor (> 1 faster).
 /// Throws InputError when flite produces nothing (e.g. empty text).

@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/speech.h"
 
 namespace viaface::frontend {
 

@@ -14,7 +14,7 @@
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/marker_track.h"
 #include "viaface/face/face_model.h"
-#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/speech.h"
 #include "viaface/render/renderer.h"
 
 namespace viaface::synth {

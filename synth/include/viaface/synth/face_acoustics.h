@@ -19,7 +19,7 @@
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/face/face_model.h"
-#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/speech.h"
 
 namespace viaface::synth {
 

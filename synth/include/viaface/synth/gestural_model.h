@@ -11,7 +11,7 @@
 
 #include "viaface/corpus/marker_track.h"
 #include "viaface/face/face_model.h"
-#include "viaface/frontend/flite_speech.h"
+#include "viaface/frontend/speech.h"
 
 namespace viaface::synth {
 

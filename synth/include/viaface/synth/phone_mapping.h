@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "viaface/codex/codex.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
 
 namespace viaface::synth {
 
@@ -17,7 +17,7 @@ namespace viaface::synth {
 /// codex::NormalisePhoneName when that keeps the viseme class: Japanese "N" never becomes "n"),
 /// else a documented fallback: another phone of the same viseme class (codex::VisemeClass, the
 /// front end's language for its phone, the codex's provenance language for its phones) that
-/// the codex has, the first of a fixed preference list of similar phones (front_end.cpp:
+/// the codex has, the first of a fixed preference list of similar phones (phone_mapping.cpp:
 /// zh → sh jh ch, a: → a, ny → N y ng, ax → ah eh, oy → ow ao, …), else the first
 /// alphabetically; each fallback is reported.
 struct PhoneMapping {

@@ -15,7 +15,8 @@
 #include "viaface/codex/unit_selection.h"
 #include "viaface/corpus/marker_track.h"
 #include "viaface/face/face_model.h"
-#include "viaface/frontend/front_end.h"
+#include "viaface/frontend/language.h"
+#include "viaface/frontend/spoken_chunk.h"
 #include "viaface/synth/animate.h"
 
 namespace viaface::synth {

@@ -1,0 +1,51 @@
+// Helpers the front end's tests share: phone sequences as text, and the InputError an action throws.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <string>
+#include <vector>
+
+#include "viaface/base/error.h"
+#include "viaface/frontend/speech.h"
+
+namespace viaface::frontend {
+
+inline std::string Joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : " ") + s;
+  return out;
+}
+
+inline std::vector<std::string> Names(const std::vector<frontend::PhoneSegment>& segments) {
+  std::vector<std::string> names;
+  for (const frontend::PhoneSegment& s : segments) names.push_back(s.phone);
+  return names;
+}
+
+/// Whether `needle` (space-separated phones) occurs as a run in `phones`.
+inline bool HasRun(const std::vector<std::string>& phones, const std::string& needle) {
+  std::string haystack = " ", run = " ";
+  haystack.append(Joined(phones)).append(" ");
+  run.append(needle).append(" ");
+  return haystack.find(run) != std::string::npos;
+}
+
+inline int Count(const std::vector<std::string>& phones, const std::string& phone) {
+  return static_cast<int>(std::count(phones.begin(), phones.end(), phone));
+}
+
+/// Runs `action` and returns the InputError it throws (fails the test when it throws none).
+template <typename F>
+InputError ErrorOf(F action) {
+  try {
+    action();
+  } catch (const InputError& error) {
+    return error;
+  }
+  ADD_FAILURE() << "no InputError";
+  return InputError("", "", "");
+}
+
+}  // namespace viaface::frontend
