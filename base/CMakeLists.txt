@@ -5,6 +5,6 @@ file(GLOB BASE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(base STATIC ${BASE_SOURCES})
 target_include_directories(base PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
                                 PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_link_libraries(base PUBLIC nlohmann_json::nlohmann_json
+target_link_libraries(base PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen
                            PRIVATE ZLIB::ZLIB OpenSSL::Crypto)
 target_compile_definitions(base PRIVATE VIAFACE_SOURCE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -1,14 +1,15 @@
 # libFuzzer targets, one per reader: each fuzz/*_fuzz.cpp becomes an executable of the same name.
 # Only with -DVIAFACE_FUZZ=ON and clang (tools/fuzz.sh configures build-fuzz that way). The
-# corpus and codex libraries are then built with ASan + UBSan and fuzzer coverage
-# instrumentation, so the sanitizers see inside our readers, not only at the entry points.
+# base, corpus and codex libraries are then built with ASan + UBSan and fuzzer coverage
+# instrumentation (base too: the binary container under the .codex reader lives there), so the
+# sanitizers see inside our readers, not only at the entry points.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "VIAFACE_FUZZ needs clang (libFuzzer): configure with CC=clang CXX=clang++")
 endif()
 
 # UB aborts (no recovery), so libFuzzer records it as a crash.
 set(VIAFACE_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
-foreach(library corpus codex)
+foreach(library base corpus codex)
   target_compile_options(${library} PRIVATE ${VIAFACE_SANITIZE} -fsanitize=fuzzer-no-link)
   # Whatever links the library needs the sanitizer runtimes.
   target_link_options(${library} INTERFACE -fsanitize=address,undefined)

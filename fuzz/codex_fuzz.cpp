@@ -1,20 +1,14 @@
-// libFuzzer target for the .codex decoder (codex::DecodeCodex): any bytes give a codex or an
-// InputError, never a crash or another exception. Each input is decoded twice: as given, and
-// with its size field and last four bytes set to the file's real size and the CRC-32 of the
-// rest, so that the fuzzer reaches the section parser and Codex::FromContents without forging
-// them. An accepted file must re-encode to exactly its own bytes (the decoder refuses anything
-// non-canonical), and every token, the description and the JSON dump must be computable.
-//
-// With VIAFACE_FUZZ_WRITE_SEEDS=DIR in the environment the target first writes seed files into
-// DIR (tools/fuzz.sh runs it that way with -runs=0), since a codex is too structured for the
-// fuzzer to find from nothing.
+// libFuzzer target for the .codex decoder (codex::DecodeCodex, on base's binary container): any
+// bytes give a codex or an InputError, never a crash or another exception. Each input is decoded
+// as given, and again with its JSON header length and last four bytes repaired (the length set
+// to where the header's outermost object ends, the CRC-32 recomputed), so that the fuzzer reaches
+// the header fields, the arrays and Codex::FromContents without forging them. An accepted file
+// must re-encode to exactly its own bytes (the decoder refuses anything non-canonical), and every
+// token, the description and the JSON dump must be computable. Seeds: fuzz/make_fuzz_seeds.cpp.
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
+#include <cstring>
 #include <span>
-#include <string>
 #include <vector>
 
 #include "viaface/base/checksum.h"
@@ -24,6 +18,8 @@
 namespace {
 
 using namespace viaface::codex;
+
+constexpr std::size_t kPreambleBytes = 32, kChecksumBytes = 4;
 
 void DecodeAndCheck(std::span<const std::uint8_t> bytes) {
   try {
@@ -45,61 +41,46 @@ void DecodeAndCheck(std::span<const std::uint8_t> bytes) {
   }
 }
 
-Codex SeedCodex(int channels, bool head_motion) {
-  CodexContents c;
-  c.phones = {"pau", "b", "aa", "N"};
-  c.channels.basis = channels == 3 ? ChannelBasis::kMarkers : ChannelBasis::kFaceCoefficients;
-  c.channels.model_name = "seed";
-  for (int k = 0; k < channels; ++k) c.channels.channel_names.push_back("c" + std::to_string(k + 1));
-  c.channels.marker_names = {"LIP_LOWER"};
-  if (channels != 3) {
-    c.channels.output_map = Eigen::MatrixXd::Constant(3, channels, 0.5);
-    c.channels.output_offset = Eigen::Vector3d(0, -30, 90);
+/// Where the JSON object starting at `begin` ends (one past its closing brace), or 0: braces
+/// counted outside strings, so a mutation that lengthens or shortens the header keeps it whole.
+std::size_t JsonObjectEnd(std::span<const std::uint8_t> bytes, std::size_t begin) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (std::size_t i = begin; i < bytes.size(); ++i) {
+    const std::uint8_t c = bytes[i];
+    if (in_string) {
+      if (escaped) {
+        escaped = false;
+      } else if (c == '\\') {
+        escaped = true;
+      } else if (c == '"') {
+        in_string = false;
+      }
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '{' || c == '[') {
+      ++depth;
+    } else if ((c == '}' || c == ']') && --depth == 0) {
+      return i + 1;
+    }
   }
-  c.channels.neutral_markers = Eigen::Vector3d(0, -31, 91);
-  CodexUtterance u;
-  u.id = "u1";
-  u.text = "seed";
-  u.phones = {{0, 10.0, 10.1}, {1, 10.1, 10.25}, {2, 10.25, 10.5}, {3, 10.5, 10.6}, {0, 10.6, 10.8}};
-  u.via.times = {10.0, 10.2, 10.4, 10.8};
-  u.via.positions = Eigen::MatrixXd::Random(4, channels);
-  c.utterances.push_back(u);
-  u.id = "u2";
-  u.phones = {{0, 0.0, 0.2}, {2, 0.2, 0.4}};
-  u.via.times = {0.0, 0.1, 0.4};
-  u.via.positions = Eigen::MatrixXd::Random(3, channels);
-  c.utterances.push_back(u);
-  if (head_motion) c.head_motion.pose = Eigen::MatrixXd::Random(3, 6);
-  c.provenance.corpus_kind = "simulated";
-  c.provenance.corpus_seed = 7;
-  return Codex::FromContents(std::move(c));
-}
-
-void WriteSeeds(const std::filesystem::path& dir) {
-  std::filesystem::create_directories(dir);
-  int n = 0;
-  for (const Codex& codex : {SeedCodex(3, false), SeedCodex(2, true)}) {
-    const std::vector<std::uint8_t> bytes = EncodeCodex(codex);
-    std::ofstream out(dir / ("seed" + std::to_string(++n) + ".codex"), std::ios::binary);
-    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  }
+  return 0;
 }
 
 }  // namespace
 
-extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  if (const char* dir = std::getenv("VIAFACE_FUZZ_WRITE_SEEDS"); dir != nullptr && *dir != '\0') WriteSeeds(dir);
-  return 0;
-}
-
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::span<const std::uint8_t> bytes(data, size);
   DecodeAndCheck(bytes);
-  if (size >= 24) {
+  if (size >= kPreambleBytes + kChecksumBytes) {
     std::vector<std::uint8_t> fixed(bytes.begin(), bytes.end());
-    for (int i = 0; i < 8; ++i) fixed[12 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(size) >> (8 * i));
-    const std::uint32_t crc = Crc32(std::span(fixed).first(size - 4));
-    for (int i = 0; i < 4; ++i) fixed[size - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
+    const std::size_t end = JsonObjectEnd(bytes, kPreambleBytes);
+    if (end > kPreambleBytes && end <= size - kChecksumBytes) {
+      const std::uint64_t length = end - kPreambleBytes;
+      std::memcpy(fixed.data() + 24, &length, sizeof length);
+    }
+    const std::uint32_t crc = viaface::base::Crc32(std::span(fixed).first(size - kChecksumBytes));
+    std::memcpy(fixed.data() + size - kChecksumBytes, &crc, sizeof crc);
     DecodeAndCheck(fixed);
   }
   return 0;

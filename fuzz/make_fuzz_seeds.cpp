@@ -1,6 +1,7 @@
 // Writes a small seed corpus for each fuzz target (SEED_DIR/<target>/…) with the project's own
 // writers, so no third-party file is needed or committed. Run by tools/fuzz.sh.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/codex/codex_file.h"
 #include "viaface/codex/viapoint_stream.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
@@ -34,6 +36,43 @@ Labels ExampleLabels() {
   return labels;
 }
 
+void WriteBytes(const fs::path& path, const std::vector<std::uint8_t>& bytes) {
+  WriteBytes(path, std::string(bytes.begin(), bytes.end()));
+}
+
+/// A small codex: a marker basis of 3 channels without a map and without a corpus seed, or a
+/// coefficient basis with a map, head motion and a seed.
+viaface::codex::Codex SeedCodex(int channels, bool head_motion) {
+  namespace codex = viaface::codex;
+  codex::CodexContents c;
+  c.phones = {"pau", "b", "aa", "N"};
+  c.channels.basis = channels == 3 ? codex::ChannelBasis::kMarkers : codex::ChannelBasis::kFaceCoefficients;
+  c.channels.model_name = "seed";
+  for (int k = 0; k < channels; ++k) c.channels.channel_names.push_back("c" + std::to_string(k + 1));
+  c.channels.marker_names = {"LIP_LOWER"};
+  if (channels != 3) {
+    c.channels.output_map = Eigen::MatrixXd::Constant(3, channels, 0.5);
+    c.channels.output_offset = Eigen::Vector3d(0, -30, 90);
+  }
+  c.channels.neutral_markers = Eigen::Vector3d(0, -31, 91);
+  codex::CodexUtterance u;
+  u.id = "u1";
+  u.text = "seed \"quoted\" 桃";
+  u.phones = {{0, 10.0, 10.1}, {1, 10.1, 10.25}, {2, 10.25, 10.5}, {3, 10.5, 10.6}, {0, 10.6, 10.8}};
+  u.via.times = {10.0, 10.2, 10.4, 10.8};
+  u.via.positions = Eigen::MatrixXd::Random(4, channels);
+  c.utterances.push_back(u);
+  u.id = "u2";
+  u.phones = {{0, 0.0, 0.2}, {2, 0.2, 0.4}};
+  u.via.times = {0.0, 0.1, 0.4};
+  u.via.positions = Eigen::MatrixXd::Random(3, channels);
+  c.utterances.push_back(u);
+  if (head_motion) c.head_motion.pose = Eigen::MatrixXd::Random(3, 6);
+  c.provenance.corpus_kind = "simulated";
+  if (head_motion) c.provenance.corpus_seed = 7;
+  return codex::Codex::FromContents(std::move(c));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -42,7 +81,9 @@ int main(int argc, char** argv) {
     return 2;
   }
   const fs::path root = argv[1];
-  for (const char* target : {"textgrid", "lab", "labels_json", "wav", "c3d", "vpt"}) fs::create_directories(root / target);
+  for (const char* target : {"textgrid", "lab", "labels_json", "wav", "c3d", "vpt", "codex"}) {
+    fs::create_directories(root / target);
+  }
 
   const Labels labels = ExampleLabels();
   WriteBytes(root / "textgrid" / "long.TextGrid", FormatTextGrid(labels));
@@ -107,5 +148,8 @@ int main(int argc, char** argv) {
   empty.ticks.clear();
   empty.values.resize(0, 2);
   write_vpt("empty.vpt", empty);
+
+  WriteBytes(root / "codex" / "markers.codex", codex::EncodeCodex(SeedCodex(3, false)));
+  WriteBytes(root / "codex" / "coefficients.codex", codex::EncodeCodex(SeedCodex(2, true)));
   return 0;
 }

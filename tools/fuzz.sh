@@ -27,10 +27,6 @@ cmake --build "$build" --target fuzz_targets -j"$jobs"
 seeds=$build/fuzz-seeds
 rm -rf "$seeds"
 "$build/fuzz/make_fuzz_seeds" "$seeds"
-# The codex target writes its own seeds (encoded sample codexes) and runs nothing.
-if [[ -x $build/fuzz/codex_fuzz ]]; then
-  VIAFACE_FUZZ_WRITE_SEEDS="$seeds/codex" "$build/fuzz/codex_fuzz" -runs=0 >/dev/null 2>&1
-fi
 mkdir -p "$build/fuzz-artifacts"
 
 status=0

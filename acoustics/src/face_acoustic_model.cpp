@@ -13,16 +13,11 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
-#include <cstring>
-#include <fstream>
-#include <iterator>
 #include <limits>
-#include <map>
 #include <nlohmann/json.hpp>
 
-#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/binary_container.h"
 #include "viaface/base/error.h"
 
 namespace viaface::acoustics {
@@ -504,66 +499,19 @@ VarianceExplained EvaluatePrediction(const std::vector<Eigen::MatrixXd>& predict
 }
 
 // ------------------------------------------------------------------------------------------
-// The .acm file (docs/acoustics.md has the layout).
+// The .acm file (docs/acoustics.md has the layout): the binary container, kind "ACOUSTIC".
 
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "the .acm file is little-endian and written with raw copies");
-
-constexpr std::array<char, 8> kAcmMagic = {'V', 'I', 'A', 'F', 'A', 'C', 'M', '1'};
-constexpr std::uint32_t kAcmVersion = 1;
-constexpr std::size_t kAcmPreamble = 24;  // magic, version, flags, header length
-constexpr std::size_t kAcmChecksum = 8;
-
-/// 64-bit FNV-1a (Fowler, Noll & Vo): offset basis 14695981039346656037, prime 1099511628211.
-/// An integrity check that catches truncation and corruption; not a cryptographic hash.
-std::uint64_t Fnv1a64(const std::uint8_t* data, std::size_t size) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (std::size_t i = 0; i < size; ++i) {
-    h ^= data[i];
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-template <class T>
-void AppendRaw(std::vector<std::uint8_t>& out, const T& value) {
-  const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
-  out.insert(out.end(), p, p + sizeof(T));
-}
-template <class T>
-T ReadRaw(const std::vector<std::uint8_t>& bytes, std::size_t offset) {
-  T value;
-  std::memcpy(&value, bytes.data() + offset, sizeof(T));
-  return value;
-}
-
-std::string ByteOffset(std::size_t offset) { return "byte offset " + std::to_string(offset); }
-
-/// Turns every problem of one file into an InputError naming the file and the field or byte.
-class FileReader {
- public:
-  explicit FileReader(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void Fail(const std::string& place, const std::string& cause) const {
-    throw InputError(file_, place, cause);
-  }
-  const json& Get(const json& object, const std::string& key, const std::string& where = "") const {
-    if (!object.is_object() || !object.contains(key)) Fail("header field '" + where + key + "'", "is missing");
-    return object.at(key);
-  }
-  template <class T>
-  T Value(const json& object, const std::string& key, const std::string& where = "") const {
-    const json& j = Get(object, key, where);
-    try {
-      return j.get<T>();
-    } catch (const json::exception&) {
-      Fail("header field '" + where + key + "'", "has the wrong type (" + std::string(j.type_name()) + ")");
-    }
-  }
-
- private:
-  std::string file_;
-};
+constexpr std::array<base::LegacyMagic, 1> kLegacyFormats{{{"VIAFACM1", 1}}};
+constexpr base::ContainerKind kAcousticModelKind{
+    .tag = "ACOUSTIC",
+    .what = "face-acoustic model",
+    .version = kFaceAcousticModelFileVersion,
+    .oldest_version = kFaceAcousticModelFileVersion,
+    .rebuild_hint = "retrain it with `viaface acoustics train CORPUS -o FILE`; the default acoustic model rebuilds itself",
+    .legacy = kLegacyFormats};
+constexpr const char* kFormatName = "viaface face-acoustic model";
 
 }  // namespace
 
@@ -571,29 +519,24 @@ class FileReader {
 class FaceAcousticModelFile {
  public:
   static void Save(const FaceAcousticModel& m, const std::filesystem::path& path);
-  static FaceAcousticModel Parse(const std::string& file, const std::vector<std::uint8_t>& bytes);
+  static FaceAcousticModel Load(const std::filesystem::path& path);
+
+ private:
+  static void ReadOptions(const base::HeaderFields& h, FaceAcousticOptions& o);
+  static void ReadSummary(const base::HeaderFields& h, FaceAcousticTrainingSummary& s);
 };
 
 void FaceAcousticModelFile::Save(const FaceAcousticModel& m, const std::filesystem::path& path) {
-  std::vector<std::uint8_t> data;
-  json arrays = json::array();
-  const auto add = [&](const std::string& name, const double* values, Eigen::Index rows, Eigen::Index cols) {
-    const std::size_t offset = data.size(), bytes = static_cast<std::size_t>(rows * cols) * sizeof(double);
-    const auto* p = reinterpret_cast<const std::uint8_t*>(values);
-    data.insert(data.end(), p, p + bytes);
-    arrays.push_back({{"name", name}, {"dtype", "f64"}, {"shape", {rows, cols}}, {"offset", offset}, {"bytes", bytes}});
-  };
-  add("input_mean", m.input_mean_.data(), m.input_mean_.size(), 1);
-  add("input_scale", m.input_scale_.data(), m.input_scale_.size(), 1);
-  add("output_mean", m.output_mean_.data(), m.output_mean_.size(), 1);
-  add("output_scale", m.output_scale_.data(), m.output_scale_.size(), 1);
-  add("projection", m.projection_.data(), m.projection_.rows(), m.projection_.cols());
-  add("weights", m.weights_.data(), m.weights_.rows(), m.weights_.cols());
+  base::ContainerWriter arrays;
+  arrays.AddVector("input_mean", m.input_mean_);
+  arrays.AddVector("input_scale", m.input_scale_);
+  arrays.AddVector("output_mean", m.output_mean_);
+  arrays.AddVector("output_scale", m.output_scale_);
+  arrays.AddMatrix("projection", m.projection_);
+  arrays.AddMatrix("weights", m.weights_);
   const FaceAcousticTrainingSummary& s = m.summary_;
-  // nlohmann/json prints doubles in the shortest form that reads back to the same bits, so the
-  // scalars round-trip exactly like the arrays.
-  const json header = {
-      {"format", "viaface face-acoustic model"},
+  json header = {
+      {"format", kFormatName},
       {"input_names", m.input_names_},
       {"output_names", m.output_names_},
       {"options",
@@ -613,154 +556,66 @@ void FaceAcousticModelFile::Save(const FaceAcousticModel& m, const std::filesyst
         {"folds_by_utterance", s.folds_by_utterance},
         {"cv_error", s.cv_error}}},
       {"metadata", m.metadata_json},
-      {"data_bytes", data.size()},
-      {"arrays", arrays},
   };
-  const std::string text = header.dump();
-  std::vector<std::uint8_t> bytes;
-  bytes.reserve(kAcmPreamble + text.size() + data.size() + kAcmChecksum);
-  bytes.insert(bytes.end(), kAcmMagic.begin(), kAcmMagic.end());
-  AppendRaw(bytes, kAcmVersion);
-  AppendRaw(bytes, std::uint32_t{0});
-  AppendRaw(bytes, static_cast<std::uint64_t>(text.size()));
-  bytes.insert(bytes.end(), text.begin(), text.end());
-  bytes.insert(bytes.end(), data.begin(), data.end());
-  AppendRaw(bytes, Fnv1a64(bytes.data(), bytes.size()));
-
-  base::AtomicOutputFile out(path);
-  std::ofstream stream(out.temp_path(), std::ios::binary);
-  stream.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
-  stream.close();
-  if (!stream) throw InputError(path.string(), "", "cannot write the face-acoustic model file");
-  out.Commit();
+  arrays.Write(path, kAcousticModelKind, std::move(header));
 }
 
-FaceAcousticModel FaceAcousticModelFile::Parse(const std::string& file, const std::vector<std::uint8_t>& bytes) {
-  const std::size_t size = bytes.size();
-  const FileReader r(file);
-  if (size < kAcmMagic.size() && (size == 0 || std::memcmp(bytes.data(), kAcmMagic.data(), size) == 0)) {
-    r.Fail(ByteOffset(size), "truncated: the file ends inside its magic number");
-  }
-  if (size < kAcmMagic.size() || std::memcmp(bytes.data(), kAcmMagic.data(), kAcmMagic.size()) != 0) {
-    r.Fail(ByteOffset(0), "not a viaface face-acoustic model (no \"VIAFACM1\" magic)");
-  }
-  if (size < kAcmPreamble + kAcmChecksum) {
-    r.Fail(ByteOffset(size), "truncated: the file ends inside its " + std::to_string(kAcmPreamble) + "-byte preamble");
-  }
-  const auto version = ReadRaw<std::uint32_t>(bytes, 8);
-  if (version != kAcmVersion) {
-    r.Fail(ByteOffset(8), "format version " + std::to_string(version) +
-                              (version > kAcmVersion ? " (a newer viaface)" : "") + "; this build reads format " +
-                              std::to_string(kAcmVersion));
-  }
-  const auto flags = ReadRaw<std::uint32_t>(bytes, 12);
-  if (flags != 0) r.Fail(ByteOffset(12), "unknown flags " + std::to_string(flags) + " (format 1 defines none)");
-  const auto header_bytes = ReadRaw<std::uint64_t>(bytes, 16);
-  if (header_bytes > size - kAcmPreamble - kAcmChecksum) {
-    r.Fail(ByteOffset(16), "truncated: the " + std::to_string(header_bytes) +
-                               "-byte JSON header runs past the end of the file (" + std::to_string(size) + " bytes)");
-  }
-  const std::size_t data_start = kAcmPreamble + header_bytes;
-  const json h = json::parse(bytes.begin() + kAcmPreamble, bytes.begin() + data_start, nullptr, false);
-  const bool parsed = !h.is_discarded() && h.is_object();
-  // A short file fails the checksum too, but "truncated" and where says more.
-  if (parsed && h.contains("data_bytes") && h["data_bytes"].is_number_unsigned()) {
-    const std::uint64_t expected = data_start + h["data_bytes"].get<std::uint64_t>() + kAcmChecksum;
-    if (size < expected) {
-      r.Fail(ByteOffset(size), "truncated: the header describes " + std::to_string(expected) + " bytes, the file has " +
-                                   std::to_string(size));
-    }
-    if (size > expected)
-      r.Fail(ByteOffset(expected), std::to_string(size - expected) + " unexpected bytes after the checksum");
-  }
-  const auto stored = ReadRaw<std::uint64_t>(bytes, size - kAcmChecksum);
-  const std::uint64_t computed = Fnv1a64(bytes.data(), size - kAcmChecksum);
-  if (stored != computed) {
-    char text[128];
-    std::snprintf(text, sizeof text, "checksum mismatch (stored %016llx, computed %016llx): the file is corrupt",
-                  static_cast<unsigned long long>(stored), static_cast<unsigned long long>(computed));
-    r.Fail(ByteOffset(size - kAcmChecksum), text);
-  }
-  if (!parsed) r.Fail(ByteOffset(kAcmPreamble), "the JSON header is not a valid JSON object");
+void FaceAcousticModelFile::ReadOptions(const base::HeaderFields& h, FaceAcousticOptions& o) {
+  o.context_frames = h.Get<int>("context_frames");
+  o.input_components = h.Get<int>("input_components");
+  o.ridge_grid = h.Get<std::vector<double>>("ridge_grid");
+  o.folds = h.Get<int>("folds");
+}
 
+void FaceAcousticModelFile::ReadSummary(const base::HeaderFields& h, FaceAcousticTrainingSummary& s) {
+  s.utterances = h.Get<int>("utterances");
+  s.frames_used = h.Get<int>("frames_used");
+  s.frames_dropped = h.Get<int>("frames_dropped");
+  s.stacked_inputs = h.Get<int>("stacked_inputs");
+  s.components = h.Get<int>("components");
+  s.input_variance_kept = h.Get<double>("input_variance_kept");
+  s.folds = h.Get<int>("folds");
+  s.folds_by_utterance = h.Get<bool>("folds_by_utterance");
+  s.cv_error = h.Get<std::vector<double>>("cv_error");
+}
+
+FaceAcousticModel FaceAcousticModelFile::Load(const std::filesystem::path& path) {
+  base::ContainerReader r(path, kAcousticModelKind);
+  const base::HeaderFields h = r.Header();
+  if (h.Get<std::string>("format") != kFormatName) h.Fail("format", std::string("is not '") + kFormatName + "'");
   FaceAcousticModel m;
-  m.input_names_ = r.Value<std::vector<std::string>>(h, "input_names");
-  m.output_names_ = r.Value<std::vector<std::string>>(h, "output_names");
-  const json& o = r.Get(h, "options");
-  m.options_.context_frames = r.Value<int>(o, "context_frames", "options.");
-  m.options_.input_components = r.Value<int>(o, "input_components", "options.");
-  m.options_.ridge_grid = r.Value<std::vector<double>>(o, "ridge_grid", "options.");
-  m.options_.folds = r.Value<int>(o, "folds", "options.");
-  m.lambda_ = r.Value<double>(h, "ridge_lambda");
-  const json& s = r.Get(h, "summary");
-  FaceAcousticTrainingSummary& sum = m.summary_;
-  sum.utterances = r.Value<int>(s, "utterances", "summary.");
-  sum.frames_used = r.Value<int>(s, "frames_used", "summary.");
-  sum.frames_dropped = r.Value<int>(s, "frames_dropped", "summary.");
-  sum.stacked_inputs = r.Value<int>(s, "stacked_inputs", "summary.");
-  sum.components = r.Value<int>(s, "components", "summary.");
-  sum.input_variance_kept = r.Value<double>(s, "input_variance_kept", "summary.");
-  sum.folds = r.Value<int>(s, "folds", "summary.");
-  sum.folds_by_utterance = r.Value<bool>(s, "folds_by_utterance", "summary.");
-  sum.cv_error = r.Value<std::vector<double>>(s, "cv_error", "summary.");
-  m.metadata_json = r.Value<std::string>(h, "metadata");
-  const auto data_bytes = r.Value<std::uint64_t>(h, "data_bytes");
-  const json& arrays = r.Get(h, "arrays");
-  if (data_bytes != size - kAcmChecksum - data_start)
-    r.Fail("header field 'data_bytes'", "does not match the file length");
-  if (!arrays.is_array()) r.Fail("header field 'arrays'", "is not a list");
+  m.input_names_ = h.Get<std::vector<std::string>>("input_names");
+  m.output_names_ = h.Get<std::vector<std::string>>("output_names");
+  ReadOptions(h.Object("options"), m.options_);
+  m.lambda_ = h.Get<double>("ridge_lambda");
+  ReadSummary(h.Object("summary"), m.summary_);
+  m.metadata_json = h.Get<std::string>("metadata");
 
   const Eigen::Index d = static_cast<Eigen::Index>(m.input_names_.size());
   const Eigen::Index p = static_cast<Eigen::Index>(m.output_names_.size());
   const int k = m.options_.context_frames;
-  if (d == 0 || p == 0) r.Fail("header field 'input_names'", "the model needs at least one input and one output");
-  if (k < 0 || k > 1000) r.Fail("header field 'options.context_frames'", "must be in [0, 1000]");
+  if (d == 0 || p == 0) h.Fail("input_names", "the model needs at least one input and one output");
+  if (k < 0 || k > 1000) h.Fail("options.context_frames", "must be in [0, 1000]");
   const Eigen::Index stacked = d * (2 * k + 1);
   const Eigen::Index features = m.options_.input_components > 0 ? m.options_.input_components : stacked;
   if (m.options_.input_components < 0 || features > stacked) {
-    r.Fail("header field 'options.input_components'", "does not fit " + std::to_string(stacked) + " stacked inputs");
+    h.Fail("options.input_components", "does not fit " + std::to_string(stacked) + " stacked inputs");
   }
-  if (!(m.lambda_ > 0) || !std::isfinite(m.lambda_)) r.Fail("header field 'ridge_lambda'", "must be finite and > 0");
+  if (!(m.lambda_ > 0)) h.Fail("ridge_lambda", "must be > 0");
 
-  std::map<std::string, const json*> index;
-  for (const json& a : arrays) {
-    if (!a.is_object() || !a.contains("name") || !a["name"].is_string())
-      r.Fail("header field 'arrays'", "an entry has no name");
-    index[a["name"].get<std::string>()] = &a;
-  }
-  const auto read = [&](const std::string& name, Eigen::Index rows, Eigen::Index cols) {
-    const auto it = index.find(name);
-    if (it == index.end()) r.Fail("header field 'arrays'", "array '" + name + "' is missing");
-    const json& a = *it->second;
-    const std::string where = "array '" + name + "'";
-    if (!a.contains("dtype") || a["dtype"] != "f64") r.Fail(where, "is not f64");
-    const json expected_shape = {rows, cols};
-    if (!a.contains("shape") || a["shape"] != expected_shape) {
-      r.Fail(where, "has shape " + (a.contains("shape") ? a["shape"].dump() : std::string("(none)")) + ", expected " +
-                        expected_shape.dump());
-    }
-    if (!a.contains("offset") || !a["offset"].is_number_unsigned() || !a.contains("bytes") ||
-        !a["bytes"].is_number_unsigned()) {
-      r.Fail(where, "has no offset or byte count");
-    }
-    const std::uint64_t offset = a["offset"], count = a["bytes"];
-    if (count != static_cast<std::uint64_t>(rows * cols) * sizeof(double)) r.Fail(where, "has the wrong byte count");
-    if (offset > data_bytes || count > data_bytes - offset) {
-      r.Fail(where + " at " + ByteOffset(data_start + offset), "runs past the end of the array section");
-    }
-    Eigen::MatrixXd out(rows, cols);
-    if (count > 0) std::memcpy(out.data(), bytes.data() + data_start + offset, count);
-    if (!out.allFinite()) r.Fail(where + " at " + ByteOffset(data_start + offset), "holds a NaN or infinite value");
-    return out;
+  const auto finite = [&r](const char* name, auto values) {
+    if (!values.allFinite()) r.Fail(std::string("array '") + name + "'", "holds a NaN or infinite value");
+    return values;
   };
-  m.input_mean_ = read("input_mean", d, 1);
-  m.input_scale_ = read("input_scale", d, 1);
-  m.output_mean_ = read("output_mean", p, 1);
-  m.output_scale_ = read("output_scale", p, 1);
-  m.projection_ = read("projection", stacked, features);
-  m.weights_ = read("weights", features + 1, p);
+  m.input_mean_ = finite("input_mean", r.ReadVector("input_mean", d));
+  m.input_scale_ = finite("input_scale", r.ReadVector("input_scale", d));
+  m.output_mean_ = finite("output_mean", r.ReadVector("output_mean", p));
+  m.output_scale_ = finite("output_scale", r.ReadVector("output_scale", p));
+  m.projection_ = finite("projection", r.ReadMatrix("projection", stacked, features));
+  m.weights_ = finite("weights", r.ReadMatrix("weights", features + 1, p));
   if ((m.input_scale_.array() <= 0).any()) r.Fail("array 'input_scale'", "has a scale ≤ 0");
   if ((m.output_scale_.array() <= 0).any()) r.Fail("array 'output_scale'", "has a scale ≤ 0");
+  r.Finish();
   m.UpdateCombinedMap();
   return m;
 }
@@ -768,12 +623,7 @@ FaceAcousticModel FaceAcousticModelFile::Parse(const std::string& file, const st
 void FaceAcousticModel::Save(const std::filesystem::path& path) const { FaceAcousticModelFile::Save(*this, path); }
 
 FaceAcousticModel FaceAcousticModel::Load(const std::filesystem::path& path) {
-  const std::string file = path.string();
-  std::ifstream stream(path, std::ios::binary);
-  if (!stream) throw InputError(file, "", "cannot open the face-acoustic model file");
-  std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
-  if (stream.bad()) throw InputError(file, "", "cannot read the face-acoustic model file");
-  return FaceAcousticModelFile::Parse(file, bytes);
+  return FaceAcousticModelFile::Load(path);
 }
 
 }  // namespace viaface::acoustics

@@ -705,8 +705,9 @@ DefaultAcousticModel EnsureDefaultAcousticModel(const face::FaceModel& model, co
   const std::filesystem::path corpus_dir = language == "en" ? corpora.en : corpora.ja;
   FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(model);
   const std::string key = std::string("viaface default acoustic model\n") + corpora.root.filename().string() + "\n" +
-                          language + "\n" + kFaceAcousticsBuilderVersion + "\n" + FaceModelFingerprint(model) + "\n" +
-                          DescribeOptions(options) + "\n";
+                          language + "\n" + kFaceAcousticsBuilderVersion + "\n" +
+                          std::to_string(acoustics::kFaceAcousticModelFileVersion) + "\n" +
+                          FaceModelFingerprint(model) + "\n" + DescribeOptions(options) + "\n";
   const std::filesystem::path path =
       base::CacheDir("acoustics") / ("default-" + language + "-" + base::Sha256Hex(key).substr(0, 16) + ".acm");
   base::CachedArtefactOptions cache_options;

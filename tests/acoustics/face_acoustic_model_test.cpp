@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "test_assets.h"
+#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 
 namespace viaface::acoustics {
@@ -405,8 +406,9 @@ TEST_F(FaceAcousticModelFileTest, SaveLoadRoundTripGivesIdenticalPredictions) {
   std::ifstream in(dir_ / "again.acm", std::ios::binary);
   const std::vector<char> again((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_EQ(again, bytes_);
-  ASSERT_GE(bytes_.size(), 8u);
-  EXPECT_EQ(std::string(bytes_.data(), 8), "VIAFACM1");
+  ASSERT_GE(bytes_.size(), 36u);
+  EXPECT_EQ(std::string(bytes_.data(), 16), std::string("VIAFACE\0ACOUSTIC", 16));
+  EXPECT_EQ(bytes_[16], static_cast<char>(kFaceAcousticModelFileVersion));
 }
 
 TEST_F(FaceAcousticModelFileTest, TruncatedFilesAreRefusedAtEveryLength) {
@@ -420,12 +422,12 @@ TEST_F(FaceAcousticModelFileTest, TruncatedFilesAreRefusedAtEveryLength) {
 }
 
 TEST_F(FaceAcousticModelFileTest, CorruptFilesAreRefused) {
-  // A flipped bit in the arrays: the checksum catches it (stored in the last 8 bytes).
+  // A flipped bit in the arrays: the CRC-32 catches it (stored in the last 4 bytes).
   std::vector<char> corrupt = bytes_;
   corrupt[corrupt.size() - 100] ^= 0x10;
   std::string error = LoadError(corrupt);
   EXPECT_NE(error.find("checksum mismatch"), std::string::npos) << error;
-  EXPECT_NE(error.find(Numbered("byte offset ", static_cast<int>(bytes_.size() - 8))), std::string::npos) << error;
+  EXPECT_NE(error.find(Numbered("byte offset ", static_cast<int>(bytes_.size() - 4))), std::string::npos) << error;
   // Trailing bytes.
   std::vector<char> longer = bytes_;
   longer.push_back(0);
@@ -435,20 +437,51 @@ TEST_F(FaceAcousticModelFileTest, CorruptFilesAreRefused) {
   std::vector<char> other = bytes_;
   other[0] = 'X';
   error = LoadError(other);
-  EXPECT_NE(error.find("VIAFACM1"), std::string::npos) << error;
+  EXPECT_NE(error.find("not a viaface face-acoustic model"), std::string::npos) << error;
   EXPECT_NE(error.find("byte offset 0"), std::string::npos) << error;
 }
 
 TEST_F(FaceAcousticModelFileTest, AnotherFormatVersionIsRefusedByName) {
   std::vector<char> newer = bytes_;
-  newer[8] = 2;  // u32 little-endian version at byte 8
+  newer[16] = 3;  // u32 little-endian version at byte 16
   std::string error = LoadError(newer);
-  EXPECT_NE(error.find("byte offset 8"), std::string::npos) << error;
-  EXPECT_NE(error.find("format version 2"), std::string::npos) << error;
-  EXPECT_NE(error.find("reads format 1"), std::string::npos) << error;
-  newer[8] = 0;
+  EXPECT_NE(error.find("byte offset 16: was written by a newer viaface (format 3); this build reads format 2"),
+            std::string::npos)
+      << error;
+  newer[16] = 0;
   error = LoadError(newer);
   EXPECT_NE(error.find("format version 0"), std::string::npos) << error;
+}
+
+// Format 1 (magic VIAFACM1, FNV-1a checksum) is refused with how to get a model this build reads.
+TEST_F(FaceAcousticModelFileTest, AFormat1ModelIsRefusedWithHowToRetrainIt) {
+  std::vector<char> format1 = {'V', 'I', 'A', 'F', 'A', 'C', 'M', '1', 1, 0, 0, 0, 0, 0, 0, 0};
+  format1.resize(64, 0);
+  const std::string error = LoadError(format1);
+  EXPECT_NE(error.find("byte offset 0: an older viaface face-acoustic model (format 1); retrain it with `viaface "
+                       "acoustics train CORPUS -o FILE`; the default acoustic model rebuilds itself"),
+            std::string::npos)
+      << error;
+}
+
+TEST_F(FaceAcousticModelFileTest, AFieldTheLoaderDoesNotKnowIsRefused) {
+  // The header's "metadata" is the last field; add one after the summary instead.
+  const std::string text(bytes_.begin(), bytes_.end());
+  const std::size_t at = text.find("\"summary\":{");
+  ASSERT_NE(at, std::string::npos);
+  std::vector<char> extra = bytes_;
+  const std::string field = "\"smoothing\":0.5,";
+  extra.insert(extra.begin() + static_cast<std::ptrdiff_t>(at), field.begin(), field.end());
+  std::uint64_t length = 0;
+  std::memcpy(&length, extra.data() + 24, 8);
+  length += field.size();
+  std::memcpy(extra.data() + 24, &length, 8);
+  const std::uint32_t crc =
+      base::Crc32(std::string_view(extra.data(), extra.size() - 4));
+  std::memcpy(extra.data() + extra.size() - 4, &crc, 4);
+  const std::string error = LoadError(extra);
+  EXPECT_NE(error.find("header field 'smoothing': is not a field of a format-2 face-acoustic model"), std::string::npos)
+      << error;
 }
 
 TEST_F(FaceAcousticModelFileTest, AMissingFileIsNamed) {

@@ -1,7 +1,7 @@
 // The .codex file: round trip (contents within float32 precision, re-encoding byte-identical),
-// the documented layout (docs/codex.md), every truncation and every flipped byte refused with
-// an InputError at a byte offset, a newer version, counts larger than the file, file I/O, and
-// the JSON dump.
+// the documented header and arrays (docs/codex.md), every truncation and every flipped byte
+// refused with an InputError at a byte offset, a newer and an older version, counts larger than
+// the arrays, impossible and non-canonical contents, file I/O, and the JSON dump.
 #include "viaface/codex/codex_file.h"
 
 #include <gtest/gtest.h>
@@ -10,8 +10,10 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "test_assets.h"
@@ -79,18 +81,51 @@ Codex SampleCodex() {
 std::uint32_t ReadU32(const Bytes& b, std::size_t at) {
   return b[at] | (b[at + 1] << 8) | (b[at + 2] << 16) | (static_cast<std::uint32_t>(b[at + 3]) << 24);
 }
+std::uint64_t ReadU64(const Bytes& b, std::size_t at) {
+  return ReadU32(b, at) | (static_cast<std::uint64_t>(ReadU32(b, at + 4)) << 32);
+}
 void PutU32(Bytes& b, std::size_t at, std::uint32_t v) {
   for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
 void FixCrc(Bytes& b) { PutU32(b, b.size() - 4, base::Crc32(std::span(b).first(b.size() - 4))); }
 
-/// The decoder must refuse `bytes` with an InputError at a byte offset; returns the message.
+nlohmann::json HeaderOf(const Bytes& b) {
+  return nlohmann::json::parse(b.begin() + 32, b.begin() + 32 + static_cast<std::ptrdiff_t>(ReadU64(b, 24)));
+}
+/// The file with another JSON header text, the header length and the CRC repaired.
+Bytes WithHeaderText(const Bytes& b, const std::string& text) {
+  const std::size_t old_length = ReadU64(b, 24), rest = b.size() - 32 - old_length;
+  Bytes out(32 + text.size() + rest);
+  std::memcpy(out.data(), b.data(), 24);
+  for (int i = 0; i < 8; ++i) out[24 + i] = static_cast<std::uint8_t>(static_cast<std::uint64_t>(text.size()) >> (8 * i));
+  std::memcpy(out.data() + 32, text.data(), text.size());
+  std::memcpy(out.data() + 32 + text.size(), b.data() + 32 + old_length, rest);
+  FixCrc(out);
+  return out;
+}
+/// The file with its JSON header changed by `change`.
+Bytes WithHeader(const Bytes& b, const std::function<void(nlohmann::json&)>& change) {
+  nlohmann::json header = HeaderOf(b);
+  change(header);
+  return WithHeaderText(b, header.dump());
+}
+/// The file offset of array `name`.
+std::size_t ArrayAt(const Bytes& b, const std::string& name) {
+  const nlohmann::json header = HeaderOf(b);
+  for (const nlohmann::json& a : header["arrays"]) {
+    if (a["name"] == name) return 32 + ReadU64(b, 24) + a["offset"].get<std::size_t>();
+  }
+  ADD_FAILURE() << "no array " << name;
+  return 0;
+}
+
+/// The decoder must refuse `bytes` with an InputError; returns "PLACE: CAUSE".
 std::string Refusal(const Bytes& bytes) {
   try {
     DecodeCodex(bytes, "t.codex");
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "t.codex");
-    return e.what();
+    return e.place() + ": " + e.cause();
   }
   ADD_FAILURE() << "accepted";
   return {};
@@ -149,144 +184,164 @@ TEST(CodexFileTest, RoundTripKeepsContentsWithinFloat32AndReencodesByteIdentical
   EXPECT_EQ(EncodeCodex(original), bytes);  // deterministic
 }
 
-TEST(CodexFileTest, HeaderAndSectionsHaveTheDocumentedLayout) {
+TEST(CodexFileTest, FileIsTheContainerWithTheDocumentedHeaderAndArrays) {
   const Bytes bytes = EncodeCodex(SampleCodex());
-  ASSERT_GT(bytes.size(), 40u);
-  EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "VIAFCODX");
-  EXPECT_EQ(ReadU32(bytes, 8), 1u);
-  std::uint64_t size = 0;
-  for (int i = 0; i < 8; ++i) size |= static_cast<std::uint64_t>(bytes[12 + i]) << (8 * i);
-  EXPECT_EQ(size, bytes.size());
-  // Sections in order, each a tag and a u32 length, ending at the CRC.
-  std::size_t at = 20;
-  for (const char* tag : {"PHON", "CHAN", "PROV", "UTTS", "HEAD"}) {
-    ASSERT_LT(at + 8, bytes.size());
-    EXPECT_EQ(std::string(bytes.begin() + at, bytes.begin() + at + 4), tag);
-    at += 8 + ReadU32(bytes, at + 4);
+  ASSERT_GT(bytes.size(), 36u);
+  EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 16), std::string("VIAFACE\0VIACODEX", 16));
+  EXPECT_EQ(ReadU32(bytes, 16), kCodexFileVersion);
+  EXPECT_EQ(ReadU32(bytes, 20), 0u);
+  EXPECT_EQ(ReadU32(bytes, bytes.size() - 4), base::Crc32(std::span(bytes).first(bytes.size() - 4)));
+  const nlohmann::json h = HeaderOf(bytes);
+  EXPECT_EQ(h["format"], "viaface codex");
+  EXPECT_EQ(h["phones"], nlohmann::json({"pau", "b", "aa", "N"}));
+  EXPECT_EQ(h["channels"]["basis"], "coefficients");
+  EXPECT_EQ(h["channels"]["model_name"], "builtin");
+  EXPECT_EQ(h["channels"]["rate_hz"], 60.0);
+  EXPECT_EQ(h["provenance"]["corpus_seed"], 1926);
+  EXPECT_EQ(h["utterances"][0], nlohmann::json({{"id", "en_0001"},
+                                                {"text", SampleCodex().utterances()[0].text},
+                                                {"phone_count", 4},
+                                                {"via_point_count", 6}}));
+  EXPECT_EQ(h["head_motion"], nlohmann::json({{"rate_hz", 60.0}}));
+  // The arrays, in this order, with these dtypes and shapes (10 via points of 3 channels).
+  const std::vector<std::tuple<std::string, std::string, nlohmann::json, std::string>> expected = {
+      {"output_map", "f64", {6, 3}, "column-major"},     {"output_offset", "f64", {6}, "column-major"},
+      {"neutral_markers", "f64", {6}, "column-major"},   {"utterance_origins", "f64", {2}, "column-major"},
+      {"phone_indices", "u16", {8}, "column-major"},     {"phone_ends", "f32", {8}, "column-major"},
+      {"via_times", "f32", {10}, "column-major"},        {"via_positions", "f32", {10, 3}, "row-major"},
+      {"head_pose", "f32", {5, 6}, "row-major"}};
+  ASSERT_EQ(h["arrays"].size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    const auto& [name, dtype, shape, order] = expected[i];
+    EXPECT_EQ(h["arrays"][i]["name"], name);
+    EXPECT_EQ(h["arrays"][i]["dtype"], dtype) << name;
+    EXPECT_EQ(h["arrays"][i]["shape"], shape) << name;
+    EXPECT_EQ(h["arrays"][i]["order"], order) << name;
   }
-  EXPECT_EQ(at, bytes.size() - 4);
-  EXPECT_EQ(ReadU32(bytes, at), base::Crc32(std::span(bytes).first(at)));
-  // PHON: u32 count 4, then u32-length strings "pau" "b" "aa" "N".
-  const Bytes phon = {4, 0, 0, 0, 3, 0, 0, 0, 'p', 'a', 'u', 1, 0, 0, 0, 'b', 2, 0, 0, 0, 'a', 'a', 1, 0, 0, 0, 'N'};
-  EXPECT_EQ(ReadU32(bytes, 24), phon.size());
-  EXPECT_EQ(Bytes(bytes.begin() + 28, bytes.begin() + 28 + phon.size()), phon);
-  // CHAN opens with the basis byte (1: coefficients) and the model name.
-  const std::size_t chan = 28 + phon.size();
-  EXPECT_EQ(std::string(bytes.begin() + chan, bytes.begin() + chan + 4), "CHAN");
-  EXPECT_EQ(bytes[chan + 8], 1);
-  EXPECT_EQ(ReadU32(bytes, chan + 9), 7u);
-  EXPECT_EQ(std::string(bytes.begin() + chan + 13, bytes.begin() + chan + 20), "builtin");
+  // The origins are the first phones' starts; the first phone ends are offsets from them.
+  double origin = 0;
+  std::memcpy(&origin, bytes.data() + ArrayAt(bytes, "utterance_origins"), 8);
+  EXPECT_EQ(origin, 1000.0);
+  float end = 0;
+  std::memcpy(&end, bytes.data() + ArrayAt(bytes, "phone_ends"), 4);
+  EXPECT_EQ(end, static_cast<float>(1000.1 - 1000.0));
+  EXPECT_EQ(bytes[ArrayAt(bytes, "phone_indices") + 2], 1);  // en_0001's second phone, "b"
 }
 
 TEST(CodexFileTest, EveryTruncationIsACleanInputError) {
   const Bytes bytes = EncodeCodex(SampleCodex());
   for (std::size_t n = 0; n < bytes.size(); ++n) {
     const std::string message = Refusal(Bytes(bytes.begin(), bytes.begin() + static_cast<std::ptrdiff_t>(n)));
-    EXPECT_NE(message.find("byte "), std::string::npos) << n << ": " << message;
-    if (n >= 20) {
-      EXPECT_NE(message.find("truncated"), std::string::npos) << n << ": " << message;
-    }
+    EXPECT_NE(message.find("byte offset "), std::string::npos) << n << ": " << message;
+    EXPECT_NE(message.find("truncated"), std::string::npos) << n << ": " << message;
   }
 }
 
-TEST(CodexFileTest, EveryFlippedByteIsRefusedAndPastTheHeaderByTheCrc) {
+TEST(CodexFileTest, EveryFlippedByteIsRefusedAndPastThePreambleByTheCrc) {
   const Bytes bytes = EncodeCodex(SampleCodex());
   for (std::size_t i = 0; i < bytes.size(); ++i) {
     Bytes bad = bytes;
     bad[i] ^= 0x20;
     const std::string message = Refusal(bad);
-    if (i < 8) {
-      EXPECT_NE(message.find("magic"), std::string::npos) << i << ": " << message;
-    } else if (i >= 20) {
-      EXPECT_NE(message.find("CRC-32 mismatch"), std::string::npos) << i << ": " << message;
+    if (i < 16) {
+      EXPECT_NE(message.find("not a viaface codex file"), std::string::npos) << i << ": " << message;
+    } else if (i >= 32) {
+      EXPECT_NE(message.find("checksum mismatch"), std::string::npos) << i << ": " << message;
     }
   }
 }
 
-TEST(CodexFileTest, ANewerVersionIsRefusedNamingBothVersions) {
+TEST(CodexFileTest, ANewerVersionIsRefusedNamingBothVersionsAndAnOlderOneSaysHowToRebuild) {
   Bytes bytes = EncodeCodex(SampleCodex());
-  PutU32(bytes, 8, 2);
+  PutU32(bytes, 16, 3);
   FixCrc(bytes);
-  const std::string message = Refusal(bytes);
-  EXPECT_NE(message.find("byte 8"), std::string::npos) << message;
-  EXPECT_NE(message.find("version 2 is newer"), std::string::npos) << message;
-  EXPECT_NE(message.find("version 1"), std::string::npos) << message;
-  PutU32(bytes, 8, 0);
+  EXPECT_EQ(Refusal(bytes), "byte offset 16: was written by a newer viaface (format 3); this build reads format 2");
+  PutU32(bytes, 16, 0);
   FixCrc(bytes);
-  EXPECT_NE(Refusal(bytes).find("version 0"), std::string::npos);
+  EXPECT_EQ(Refusal(bytes), "byte offset 16: format version 0 does not exist");
+  const std::string rebuild =
+      "rebuild it with `viaface codex build CORPUS -o FILE`; the default codex rebuilds itself";
+  PutU32(bytes, 16, 1);
+  FixCrc(bytes);
+  EXPECT_EQ(Refusal(bytes), "byte offset 16: an older viaface codex file (format 1); " + rebuild);
+  // Format 1 had a magic of its own.
+  const Bytes format1 = {'V', 'I', 'A', 'F', 'C', 'O', 'D', 'X', 1, 0, 0, 0, 24, 0, 0, 0, 0, 0, 0, 0};
+  EXPECT_EQ(Refusal(format1), "byte offset 0: an older viaface codex file (format 1); " + rebuild);
 }
 
-TEST(CodexFileTest, CountsLargerThanTheBytesLeftAreRefusedBeforeAllocating) {
+TEST(CodexFileTest, CountsLargerThanTheArraysAreRefusedBeforeAllocating) {
   const Bytes bytes = EncodeCodex(SampleCodex());
-  // The phone count (first field of PHON, byte 28) and the utterance count (first of UTTS).
-  std::size_t utts = 20;
-  for (int s = 0; s < 3; ++s) utts += 8 + ReadU32(bytes, utts + 4);
-  ASSERT_EQ(std::string(bytes.begin() + utts, bytes.begin() + utts + 4), "UTTS");
-  for (std::size_t at : {std::size_t{28}, utts + 8}) {
-    Bytes bad = bytes;
-    PutU32(bad, at, 0xFFFFFFFFu);
-    FixCrc(bad);
-    const std::string message = Refusal(bad);
-    EXPECT_NE(message.find("byte " + std::to_string(at) + ":"), std::string::npos) << message;
-    EXPECT_NE(message.find("4294967295"), std::string::npos) << message;
-  }
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["utterances"][1]["phone_count"] = 4294967295u; })),
+            "header field 'utterances[1].phone_count': runs past array 'phone_indices'");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["utterances"][0]["via_point_count"] = 7; })),
+            "header field 'utterances[1].via_point_count': runs past array 'via_times'");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["utterances"][0]["phone_count"] = 3; })),
+            "array 'phone_indices': has shape [8], expected [7]");
+  // An array whose shape claims more than the file, with a byte count to match.
+  EXPECT_EQ(Refusal(WithHeader(bytes,
+                               [](nlohmann::json& h) {
+                                 h["arrays"][6]["shape"] = {4294967295u};
+                                 h["arrays"][6]["bytes"] = std::uint64_t{4} * 4294967295u;
+                               })),
+            "array 'via_times': its shape [4294967295] of f32 needs 1.718e+10 bytes, more than the whole array "
+            "section (" + std::to_string(bytes.size() - 36 - ReadU64(bytes, 24)) + " bytes)");
   // An empty output map that claims 4·10⁹ rows (found by the fuzzer: a loop over nothing).
-  {
-    CodexContents c = SampleCodex().contents();
-    c.channels.output_map.resize(0, 0);
-    c.channels.output_offset.resize(0);
-    c.channels.neutral_markers.resize(0);
-    c.channels.basis = ChannelBasis::kMarkers;
-    c.channels.marker_names = {};
-    Bytes markers = EncodeCodex(Codex::FromContents(c));
-    // CHAN: basis u8, model name, fingerprint, channel names, marker names, then the map.
-    std::size_t map = 28 + ReadU32(markers, 24) + 8 + 1;
-    map += 4 + c.channels.model_name.size() + 4 + c.channels.model_fingerprint.size();
-    map += 4;
-    for (const std::string& n : c.channels.channel_names) map += 4 + n.size();
-    map += 4;
-    ASSERT_EQ(ReadU32(markers, map), 0u);
-    ASSERT_EQ(ReadU32(markers, map + 4), 0u);
-    PutU32(markers, map, 0xFFFFFFFFu);
-    FixCrc(markers);
-    EXPECT_NE(Refusal(markers).find("byte " + std::to_string(map) + ": output map is 4294967295 x 0"),
-              std::string::npos)
-        << Refusal(markers);
-  }
-  // A section length past the CRC.
-  Bytes bad = bytes;
-  PutU32(bad, 24, 1u << 30);
-  FixCrc(bad);
-  EXPECT_NE(Refusal(bad).find("byte 24: section PHON claims"), std::string::npos);
+  CodexContents c = SampleCodex().contents();
+  c.channels.output_map.resize(0, 0);
+  c.channels.output_offset.resize(0);
+  c.channels.neutral_markers.resize(0);
+  c.channels.basis = ChannelBasis::kMarkers;
+  c.channels.marker_names = {};
+  const Bytes markers = EncodeCodex(Codex::FromContents(c));
+  EXPECT_EQ(HeaderOf(markers)["arrays"][0]["shape"], nlohmann::json({0, 0}));
+  EXPECT_EQ(Refusal(WithHeader(markers, [](nlohmann::json& h) { h["arrays"][0]["shape"] = {4294967295u, 0}; })),
+            "array 'output_map': is not a matrix, or an empty one that is not 0 × 0");
 }
 
 TEST(CodexFileTest, ImpossibleContentsWithAGoodCrcAreRefused) {
-  const Codex codex = SampleCodex();
-  Bytes bytes = EncodeCodex(codex);
-  // The first phone index of the first utterance: after UTTS's count, id, text and origin.
-  std::size_t at = 20;
-  for (int s = 0; s < 3; ++s) at += 8 + ReadU32(bytes, at + 4);
-  at += 8 + 4;
-  const CodexUtterance& u = codex.utterances()[0];
-  at += 4 + u.id.size() + 4 + u.text.size() + 8 + 4;
-  EXPECT_EQ(bytes[at], 0);  // "pau"
+  const Bytes bytes = EncodeCodex(SampleCodex());
   Bytes bad = bytes;
-  bad[at] = 9;
+  const std::size_t index = ArrayAt(bytes, "phone_indices");
+  EXPECT_EQ(bad[index], 0);  // "pau"
+  bad[index] = 9;
   FixCrc(bad);
-  const std::string message = Refusal(bad);
-  EXPECT_NE(message.find("byte " + std::to_string(at) + ": utterance en_0001: phone index 9"), std::string::npos)
-      << message;
+  EXPECT_EQ(Refusal(bad), "array 'phone_indices': utterance en_0001: phone index 9 is outside the phone set of 4");
   // A via-point time set to NaN.
   bad = bytes;
-  const std::size_t via_time = at + 6 * u.phones.size() + 4;
-  for (int i = 0; i < 4; ++i) bad[via_time + i] = 0xFF;
+  const std::size_t via_time = ArrayAt(bytes, "via_times");
+  for (int i = 0; i < 4; ++i) bad[via_time + 4 + i] = 0xFF;
   FixCrc(bad);
-  EXPECT_NE(Refusal(bad).find("not a finite number"), std::string::npos);
+  EXPECT_EQ(Refusal(bad), "array 'via_times': utterance en_0001: a via-point time is not a finite number");
   // Via times out of order pass the reader and are refused by Codex::FromContents.
   bad = bytes;
   std::memcpy(&bad[via_time + 8], &bad[via_time + 4], 4);
   FixCrc(bad);
   EXPECT_NE(Refusal(bad).find("utterance en_0001: via-point times are not strictly increasing"), std::string::npos);
+  // A float32 time finer than its origin can hold: 1e-9 s after 1000 s.
+  bad = bytes;
+  const float fine = 1e-9f;
+  std::memcpy(&bad[via_time + 4], &fine, 4);
+  FixCrc(bad);
+  EXPECT_NE(Refusal(bad).find("array 'via_times': utterance en_0001: a via-point time"), std::string::npos);
+  EXPECT_NE(Refusal(bad).find("is finer than its origin"), std::string::npos);
+}
+
+TEST(CodexFileTest, WhatTheEncoderWouldWriteDifferentlyIsRefused) {
+  const Bytes bytes = EncodeCodex(SampleCodex());
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["channels"]["colour"] = "red"; })),
+            "header field 'channels.colour': is not a field of a format-2 codex file");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["utterances"][1]["speaker"] = "x"; })),
+            "header field 'utterances[1].speaker': is not a field of a format-2 codex file");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["channels"]["rate_hz"] = 60; })),
+            "header field 'channels.rate_hz': is the integer 60, expected a float64 number (with a decimal point)");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["format"] = "viaface codec"; })),
+            "header field 'format': is not 'viaface codex'");
+  EXPECT_EQ(Refusal(WithHeader(bytes, [](nlohmann::json& h) { h["provenance"]["corpus_seed"] = -7; })),
+            "header field 'provenance.corpus_seed': is the integer -7, expected an integer in [0, 18446744073709551615]");
+  // A JSON header with a space in it.
+  const Bytes padded = WithHeaderText(bytes, "{ " + HeaderOf(bytes).dump().substr(1));
+  EXPECT_NE(Refusal(padded).find("byte offset 33: the JSON header is not in the form viaface writes"),
+            std::string::npos);
 }
 
 TEST(CodexFileTest, FilesAreWrittenAtomicallyAndReadBack) {
@@ -310,7 +365,7 @@ TEST(CodexFileTest, FilesAreWrittenAtomicallyAndReadBack) {
     ReadCodexFile(dir / "text.codex");
     ADD_FAILURE();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("not a codex file"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("not a viaface codex file"), std::string::npos) << e.what();
   }
   std::filesystem::remove_all(dir);
 }
@@ -319,6 +374,7 @@ TEST(CodexFileTest, JsonDumpParsesAndHoldsTheCounts) {
   const Codex codex = SampleCodex();
   const nlohmann::json plain = nlohmann::json::parse(CodexToJson(codex, false));
   EXPECT_EQ(plain["format"], "viaface codex");
+  EXPECT_EQ(plain["version"], kCodexJsonVersion);
   EXPECT_EQ(plain["counts"]["phones"], 4);
   EXPECT_EQ(plain["counts"]["utterances"], 2);
   EXPECT_EQ(plain["counts"]["tokens"], 8);

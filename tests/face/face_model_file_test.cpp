@@ -5,11 +5,14 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <memory>
 #include <random>
 #include <string>
 #include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "test_assets.h"
 #include "viaface/base/error.h"
@@ -273,7 +276,52 @@ TEST_F(FaceModelFileTest, FutureVersionIsRejectedWithTheVersionNumbers) {
   ExpectLoadFails(bad, "was written by a newer viaface (format 2); this build reads format 1");
 }
 
-TEST_F(FaceModelFileTest, MissingFileIsRejected) { ExpectLoadFails(dir_ / "nowhere.vfm", "cannot open"); }
+TEST_F(FaceModelFileTest, MissingFileIsRejected) { ExpectLoadFails(dir_ / "nowhere.vfm", "no such file"); }
+
+/// The file with its JSON header changed by `change` (length and CRC repaired).
+std::vector<std::uint8_t> WithHeader(const std::vector<std::uint8_t>& bytes,
+                                     const std::function<void(nlohmann::json&)>& change) {
+  const auto length = At<std::uint64_t>(bytes, 24);
+  nlohmann::json header = nlohmann::json::parse(bytes.begin() + 32, bytes.begin() + 32 + std::ptrdiff_t(length));
+  change(header);
+  const std::string text = header.dump();
+  const std::size_t rest = bytes.size() - 32 - length;
+  std::vector<std::uint8_t> out(32 + text.size() + rest);
+  std::memcpy(out.data(), bytes.data(), 24);
+  const std::uint64_t new_length = text.size();
+  std::memcpy(out.data() + 24, &new_length, 8);
+  std::memcpy(out.data() + 32, text.data(), text.size());
+  std::memcpy(out.data() + 32 + text.size(), bytes.data() + 32 + length, rest);
+  const std::uint32_t crc = ReferenceCrc32(out.data(), out.size() - 4);
+  std::memcpy(out.data() + out.size() - 4, &crc, 4);
+  return out;
+}
+
+// What Save would not write back is refused, so a file that loads saves to its own bytes.
+TEST_F(FaceModelFileTest, FieldsTheReaderDoesNotKnowAndDisorderedWeightsAreRefused) {
+  const fs::path bad = dir_ / "bad.vfm";
+  WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["topology"]["lighting"] = "soft"; }));
+  ExpectLoadFails(bad, "header field 'topology.lighting': is not a field of a format-1 face-model file");
+  WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["markers"][3]["role"] = "nose"; }));
+  ExpectLoadFails(bad, "header field 'markers[3].role': is 'nose'");
+  WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["total_variance"] = 7; }));
+  ExpectLoadFails(bad, "header field 'total_variance': is the integer 7, expected a float64 number");
+  // The first two derived weights swapped: the same matrix, but not in the order Save writes.
+  std::vector<std::uint8_t> swapped = bytes_;
+  const auto length = At<std::uint64_t>(bytes_, 24);
+  const nlohmann::json header = nlohmann::json::parse(bytes_.begin() + 32, bytes_.begin() + 32 + std::ptrdiff_t(length));
+  for (const nlohmann::json& a : header["arrays"]) {
+    if (a["name"] != "derived_rows" && a["name"] != "derived_cols" && a["name"] != "derived_values") continue;
+    const std::size_t at = 32 + length + a["offset"].get<std::size_t>();
+    const std::size_t size = a["dtype"] == "f64" ? 8 : 4;
+    std::swap_ranges(swapped.begin() + std::ptrdiff_t(at), swapped.begin() + std::ptrdiff_t(at + size),
+                     swapped.begin() + std::ptrdiff_t(at + size));
+  }
+  const std::uint32_t crc = ReferenceCrc32(swapped.data(), swapped.size() - 4);
+  std::memcpy(swapped.data() + swapped.size() - 4, &crc, 4);
+  WriteBytes(bad, swapped);
+  ExpectLoadFails(bad, "array 'derived_rows': entry 1 does not follow entry 0 in row-major order");
+}
 
 TEST_F(FaceModelFileTest, SaveIsAtomicAndLeavesNoTemporaryFile) {
   // Overwriting replaces the file and leaves only it in the folder.

@@ -12,6 +12,10 @@
 
 namespace viaface::acoustics {
 
+/// The .acm format this build writes and reads (the binary container, kind "ACOUSTIC"); part of
+/// the default acoustic model's cache key, so a new format rebuilds the cached one.
+inline constexpr std::uint32_t kFaceAcousticModelFileVersion = 2;
+
 /// One training or evaluation utterance: inputs F × D (face markers, mm; NaN gaps) and outputs
 /// F × P (speech parameters), frame-aligned.
 struct FaceAcousticUtterance {
@@ -66,11 +70,10 @@ class FaceAcousticModel {
   /// Provenance recorded by the trainer's caller (corpus, split seed, held-out ids, marker set).
   std::string metadata_json;
 
-  /// .acm file (format 1, little-endian): magic "VIAFACM1", u32 version, u32 flags, u64 header
-  /// length, JSON header (names, options, λ, summary, metadata, array index), float64 arrays,
-  /// then a 64-bit FNV-1a checksum of every byte before it (an integrity check against
-  /// truncation and corruption, not a security measure). Written atomically. Load refuses
-  /// another version, a bad checksum or inconsistent sizes, naming the file and the byte.
+  /// .acm file (format 2): the binary container (base/binary_container.h), kind "ACOUSTIC"; JSON
+  /// header (names, options, λ, summary, metadata), float64 arrays, CRC-32. Written atomically.
+  /// Load refuses another version (format 1, magic "VIAFACM1", with how to retrain it), a bad
+  /// checksum, inconsistent sizes or non-finite arrays, naming the file and the byte or field.
   void Save(const std::filesystem::path& path) const;
   static FaceAcousticModel Load(const std::filesystem::path& path);
 

@@ -211,7 +211,7 @@ FaceAcousticCorpusOptions DefaultFaceAcousticOptions(const face::FaceModel& mode
 /// trained on EnsureDefaultCorpus's corpus of the language on first use, cached in
 /// base::CacheDir("acoustics") as default-<language>-<key>.acm, key = the first 16 hex digits of
 /// SHA-256 over the corpus root's name, the language, kFaceAcousticsBuilderVersion,
-/// FaceModelFingerprint(model) and the options. Made by base::EnsureCachedArtefact (atomic, locked:
+/// acoustics::kFaceAcousticModelFileVersion, FaceModelFingerprint(model) and the options. Made by base::EnsureCachedArtefact (atomic, locked:
 /// built once however many processes ask). progress: "corpus", then TrainFaceAcoustics's stages,
 /// kWaitingStage while another process makes the corpus or the model.
 DefaultAcousticModel EnsureDefaultAcousticModel(
