@@ -40,14 +40,8 @@ float ToF32(double v, const char* what) {
   return f;
 }
 
-json ChannelsHeader(const CodexChannels& ch, base::ContainerWriter& w) {
-  if (ch.output_map.size() == 0) {
-    w.Add<double>("output_map", {}, {0, 0});  // empty is 0 × 0 only
-  } else {
-    w.AddMatrix("output_map", ch.output_map);
-  }
-  w.AddVector("output_offset", ch.output_offset);
-  w.AddVector("neutral_markers", ch.neutral_markers);
+/// The channels' names and scalars: the header's "channels", and the JSON dump's without the maps.
+json ChannelFields(const CodexChannels& ch) {
   return {{"basis", std::string(ToString(ch.basis))},
           {"model_name", ch.model_name},
           {"model_fingerprint", ch.model_fingerprint},
@@ -57,6 +51,18 @@ json ChannelsHeader(const CodexChannels& ch, base::ContainerWriter& w) {
           {"error_bound_mm", ch.error_bound_mm}};
 }
 
+json ChannelsHeader(const CodexChannels& ch, base::ContainerWriter& w) {
+  if (ch.output_map.size() == 0) {
+    w.Add<double>("output_map", {}, {0, 0});  // empty is 0 × 0 only
+  } else {
+    w.AddMatrix("output_map", ch.output_map);
+  }
+  w.AddVector("output_offset", ch.output_offset);
+  w.AddVector("neutral_markers", ch.neutral_markers);
+  return ChannelFields(ch);
+}
+
+/// The header's "provenance", and the JSON dump's.
 json ProvenanceHeader(const CodexProvenance& p) {
   return {{"corpus_kind", p.corpus_kind},
           {"corpus_generator", p.corpus_generator},
@@ -317,27 +323,14 @@ std::string CodexToJson(const Codex& codex, bool tokens) {
   const CodexProvenance& p = c.provenance;
   const CodexChannels& ch = c.channels;
   json out;
-  out["format"] = "viaface codex";
+  out["format"] = kFormatName;
   out["version"] = kCodexJsonVersion;
-  out["provenance"] = {{"corpus_kind", p.corpus_kind},
-                       {"corpus_generator", p.corpus_generator},
-                       {"corpus_version", p.corpus_version},
-                       {"corpus_seed", p.corpus_seed ? json(*p.corpus_seed) : json(nullptr)},
-                       {"corpus_source", p.corpus_source},
-                       {"speaker", p.speaker},
-                       {"language", p.language},
-                       {"builder", p.builder},
-                       {"build_options", p.build_options}};
-  out["channels"] = {{"basis", std::string(ToString(ch.basis))},
-                     {"model_name", ch.model_name},
-                     {"model_fingerprint", ch.model_fingerprint},
-                     {"channel_names", ch.channel_names},
-                     {"marker_names", ch.marker_names},
-                     {"output_map", ToJson(ch.output_map)},
-                     {"output_offset", ToJson(ch.output_offset)},
-                     {"neutral_markers", ToJson(ch.neutral_markers)},
-                     {"rate_hz", ch.rate_hz},
-                     {"error_bound_mm", ch.error_bound_mm}};
+  out["provenance"] = ProvenanceHeader(p);
+  json channels = ChannelFields(ch);
+  channels["output_map"] = ToJson(ch.output_map);
+  channels["output_offset"] = ToJson(ch.output_offset);
+  channels["neutral_markers"] = ToJson(ch.neutral_markers);
+  out["channels"] = std::move(channels);
   std::size_t via_points = 0;
   for (const CodexUtterance& u : c.utterances) via_points += static_cast<std::size_t>(u.via.via_point_count());
   out["counts"] = {{"phones", c.phones.size()},

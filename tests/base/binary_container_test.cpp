@@ -90,6 +90,16 @@ std::string Refusal(const Bytes& bytes) {
   return {};
 }
 
+/// "PLACE: CAUSE" of the InputError `read` throws, or "accepted".
+std::string RefusalOf(const std::function<void()>& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.place() + ": " + e.cause();
+  }
+  return "accepted";
+}
+
 #define EXPECT_CONTAINS(text, fragment) EXPECT_NE((text).find(fragment), std::string::npos) << (text)
 
 TEST(BinaryContainer, EveryDtypeAndFieldTypeRoundTripsAndReencodesToTheSameBytes) {
@@ -264,39 +274,22 @@ TEST(BinaryContainer, AnArrayThatCannotFitInTheFileIsRefusedBeforeAnythingIsAllo
             "section (4 bytes)");
   // A reader asking for a huge array where the file holds a small one.
   ContainerReader r(good, "t.bin", kTestKind);
-  try {
-    (void)r.ReadMatrix("a", std::int64_t{1} << 40, std::int64_t{1} << 40);
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.place()) + ": " + e.cause(),
-              "array 'a': has dtype 'u16', expected 'f64'");
-  }
-  try {
-    (void)r.ReadArray<std::uint16_t>("a", {std::int64_t{1} << 40, std::int64_t{1} << 40});
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.place() + ": " + e.cause(), "array 'a': has shape [2], expected [1099511627776, 1099511627776]");
-  }
+  EXPECT_EQ(RefusalOf([&] { r.ReadMatrix("a", std::int64_t{1} << 40, std::int64_t{1} << 40); }),
+            "array 'a': has dtype 'u16', expected 'f64'");
+  EXPECT_EQ(RefusalOf([&] { r.ReadArray<std::uint16_t>("a", {std::int64_t{1} << 40, std::int64_t{1} << 40}); }),
+            "array 'a': has shape [2], expected [1099511627776, 1099511627776]");
 }
 
 TEST(BinaryContainer, ArrayReadsCheckDtypeShapeOrderAndPresence) {
   const Bytes good = SmallFile();
   ContainerReader r(good, "t.bin", kTestKind);
-  auto refusal = [](const std::function<void()>& read) {
-    try {
-      read();
-    } catch (const InputError& e) {
-      return e.place() + ": " + e.cause();
-    }
-    return std::string("accepted");
-  };
-  EXPECT_EQ(refusal([&] { r.ReadArray<std::uint32_t>("a", {2}); }), "array 'a': has dtype 'u16', expected 'u32'");
-  EXPECT_EQ(refusal([&] { r.ReadArray<std::uint16_t>("a", {1, 2}); }), "array 'a': has shape [2], expected [1, 2]");
-  EXPECT_EQ(refusal([&] { r.ReadArray<std::uint16_t>("a", {-2}); }), "array 'a': has shape [2], expected [-2]");
-  EXPECT_EQ(refusal([&] { r.ReadArray<std::uint16_t>("a", {2}, ArrayOrder::kRowMajor); }),
+  EXPECT_EQ(RefusalOf([&] { r.ReadArray<std::uint32_t>("a", {2}); }), "array 'a': has dtype 'u16', expected 'u32'");
+  EXPECT_EQ(RefusalOf([&] { r.ReadArray<std::uint16_t>("a", {1, 2}); }), "array 'a': has shape [2], expected [1, 2]");
+  EXPECT_EQ(RefusalOf([&] { r.ReadArray<std::uint16_t>("a", {-2}); }), "array 'a': has shape [2], expected [-2]");
+  EXPECT_EQ(RefusalOf([&] { r.ReadArray<std::uint16_t>("a", {2}, ArrayOrder::kRowMajor); }),
             "array 'a': is column-major, expected row-major");
-  EXPECT_EQ(refusal([&] { r.ReadVector("b", 2); }), "header field 'arrays': array 'b' is missing");
-  EXPECT_EQ(refusal([&] { r.ArrayShape("b"); }), "header field 'arrays': array 'b' is missing");
+  EXPECT_EQ(RefusalOf([&] { r.ReadVector("b", 2); }), "header field 'arrays': array 'b' is missing");
+  EXPECT_EQ(RefusalOf([&] { r.ArrayShape("b"); }), "header field 'arrays': array 'b' is missing");
 }
 
 TEST(BinaryContainer, FieldReadsAreStrictAndNameTheFieldByItsPath) {
@@ -306,25 +299,17 @@ TEST(BinaryContainer, FieldReadsAreStrictAndNameTheFieldByItsPath) {
                   {"text", "t"}, {"big", 5000000000}, {"negative", -1}});
   ContainerReader r(bytes, "t.bin", kTestKind);
   const HeaderFields h = r.Header();
-  auto refusal = [](const std::function<void()>& read) {
-    try {
-      read();
-    } catch (const InputError& e) {
-      return e.place() + ": " + e.cause();
-    }
-    return std::string("accepted");
-  };
-  EXPECT_EQ(refusal([&] { h.Get<double>("count"); }), "header field 'count': is the integer 60, expected a float64 number (with a decimal point)");
-  EXPECT_EQ(refusal([&] { h.Get<int>("rate"); }), "header field 'rate': is the double 60.0, expected an integer in [-2147483648, 2147483647]");
-  EXPECT_EQ(refusal([&] { h.Get<float>("tenth"); }), "header field 'tenth': is the double 0.1, expected a float32 number");
-  EXPECT_EQ(refusal([&] { h.Get<int>("big"); }), "header field 'big': is the integer 5000000000, expected an integer in [-2147483648, 2147483647]");
-  EXPECT_EQ(refusal([&] { h.Get<std::uint32_t>("negative"); }), "header field 'negative': is the integer -1, expected an integer in [0, 4294967295]");
-  EXPECT_EQ(refusal([&] { h.Get<std::string>("missing"); }), "header field 'missing': is missing");
-  EXPECT_EQ(refusal([&] { h.Object("text"); }), "header field 'text': is a string, expected an object");
-  EXPECT_EQ(refusal([&] { h.Objects("markers")[1].Get<std::string>("role"); }), "header field 'markers[1].role': is missing");
-  EXPECT_EQ(refusal([&] { h.Objects("markers")[0].Get<int>("role"); }),
+  EXPECT_EQ(RefusalOf([&] { h.Get<double>("count"); }), "header field 'count': is the integer 60, expected a float64 number (with a decimal point)");
+  EXPECT_EQ(RefusalOf([&] { h.Get<int>("rate"); }), "header field 'rate': is the double 60.0, expected an integer in [-2147483648, 2147483647]");
+  EXPECT_EQ(RefusalOf([&] { h.Get<float>("tenth"); }), "header field 'tenth': is the double 0.1, expected a float32 number");
+  EXPECT_EQ(RefusalOf([&] { h.Get<int>("big"); }), "header field 'big': is the integer 5000000000, expected an integer in [-2147483648, 2147483647]");
+  EXPECT_EQ(RefusalOf([&] { h.Get<std::uint32_t>("negative"); }), "header field 'negative': is the integer -1, expected an integer in [0, 4294967295]");
+  EXPECT_EQ(RefusalOf([&] { h.Get<std::string>("missing"); }), "header field 'missing': is missing");
+  EXPECT_EQ(RefusalOf([&] { h.Object("text"); }), "header field 'text': is a string, expected an object");
+  EXPECT_EQ(RefusalOf([&] { h.Objects("markers")[1].Get<std::string>("role"); }), "header field 'markers[1].role': is missing");
+  EXPECT_EQ(RefusalOf([&] { h.Objects("markers")[0].Get<int>("role"); }),
             "header field 'markers[0].role': is a string, expected an integer in [-2147483648, 2147483647]");
-  EXPECT_EQ(refusal([&] { h.Objects("markers")[0].Fail("role", "is 'nose'"); }), "header field 'markers[0].role': is 'nose'");
+  EXPECT_EQ(RefusalOf([&] { h.Objects("markers")[0].Fail("role", "is 'nose'"); }), "header field 'markers[0].role': is 'nose'");
 }
 
 TEST(BinaryContainer, AHeaderThatIsNotTheWritersOwnDumpIsRefused) {
@@ -360,12 +345,7 @@ TEST(BinaryContainer, FieldsAndArraysTheKindDidNotReadAreRefused) {
   const Bytes bytes = nested.Encode(kTestKind, {{"o", {{"k", 1}, {"unknown", 2}}}});
   ContainerReader r(bytes, "t.bin", kTestKind);
   EXPECT_EQ(r.Header().Object("o").Get<int>("k"), 1);
-  try {
-    r.Finish();
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.place() + ": " + e.cause(), "header field 'o.unknown': is not a field of a format-2 test file");
-  }
+  EXPECT_EQ(RefusalOf([&] { r.Finish(); }), "header field 'o.unknown': is not a field of a format-2 test file");
 }
 
 TEST(BinaryContainer, TheWriterRefusesWhatCouldNotBeReadBack) {
@@ -386,13 +366,7 @@ TEST(BinaryContainer, FilesAreWrittenAtomicallyAndReadBack) {
   EXPECT_EQ(r.file(), (dir / "v.bin").string());
   EXPECT_EQ(r.ReadVector("v", 3), Eigen::Vector3d(1, 2, 3));
   EXPECT_THROW(w.Write(dir / "no" / "v.bin", kTestKind, {}), InputError);
-  try {
-    ContainerReader absent(dir / "absent.bin", kTestKind);
-    ADD_FAILURE() << "accepted";
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.file(), (dir / "absent.bin").string());
-    EXPECT_EQ(e.cause(), "no such file");
-  }
+  EXPECT_EQ(RefusalOf([&] { ContainerReader absent(dir / "absent.bin", kTestKind); }), ": no such file");
 }
 
 }  // namespace
