@@ -387,8 +387,10 @@ void ContainerReader::CheckPreamble() {
     Fail(ByteOffset(0), "not a viaface " + std::string(kind_.what) + " (no " + shown + " magic)");
   }
   if (size < magic.size() || std::memcmp(bytes_.data() + kMagic.size(), kind_.tag.data(), kTagBytes) != 0) {
+    // A file that ends inside another tag shows what it has of it (found by the fuzzer).
+    const std::size_t tag_bytes = std::min(kTagBytes, size - kMagic.size());
     Fail(ByteOffset(kMagic.size()), "not a viaface " + std::string(kind_.what) + ": a viaface file of kind \"" +
-                                        PrintableTag(bytes_.subspan(kMagic.size(), kTagBytes)) + "\", expected " +
+                                        PrintableTag(bytes_.subspan(kMagic.size(), tag_bytes)) + "\", expected " +
                                         shown);
   }
   if (size < kPreambleBytes + kChecksumBytes) {

@@ -189,6 +189,10 @@ TEST(BinaryContainer, TheMagicVersionAndFlagsAreCheckedWhereTheyLie) {
   std::memcpy(other.data() + 8, "FACEMODL", 8);
   EXPECT_EQ(Refusal(other),
             "byte offset 8: not a viaface test file: a viaface file of kind \"FACEMODL\", expected \"VIAFACE\\0TESTKIND\"");
+  // Cut inside another kind's tag (found by the fuzzer: the message read past the end).
+  const Bytes short_other = {'V', 'I', 'A', 'F', 'A', 'C', 'E', 0, 'V', 'I', 'A', 'C', '9'};
+  EXPECT_EQ(Refusal(short_other),
+            "byte offset 8: not a viaface test file: a viaface file of kind \"VIAC9\", expected \"VIAFACE\\0TESTKIND\"");
   EXPECT_EQ(Refusal(Bytes(good.begin(), good.begin() + 20)),
             "byte offset 20: truncated: the file ends inside its 32-byte preamble");
   Bytes version = good;
