@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 #include "viaface/codex/viapoint_stream.h"
 
@@ -49,7 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   DecodeAndCheck(bytes);
   if (size >= 8) {
     std::vector<std::uint8_t> fixed(bytes.begin(), bytes.end());
-    const std::uint32_t crc = viaface::codex::Crc32(std::span(fixed).first(size - 4));
+    const std::uint32_t crc = viaface::base::Crc32(std::span(fixed).first(size - 4));
     for (int i = 0; i < 4; ++i) fixed[size - 4 + i] = static_cast<std::uint8_t>(crc >> (8 * i));
     DecodeAndCheck(fixed);
   }

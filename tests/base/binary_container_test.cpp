@@ -228,6 +228,8 @@ TEST(BinaryContainer, LengthsAndTheChecksumAreCheckedWithTheirPlaces) {
   EXPECT_CONTAINS(Refusal(flipped), "byte offset " + std::to_string(good.size() - 4) + ": checksum mismatch (stored ");
   EXPECT_EQ(Refusal(Forge("[1,2,3]", {})), "byte offset 32: the JSON header is not a valid JSON object");
   EXPECT_EQ(Refusal(Forge("{\"x\":", {})), "byte offset 32: the JSON header is not a valid JSON object");
+  // A number beyond float64 (nlohmann/json throws out_of_range for it unless told not to).
+  EXPECT_EQ(Refusal(Forge("{\"x\":1e999}", {})), "byte offset 32: the JSON header is not a valid JSON object");
 }
 
 TEST(BinaryContainer, TheArrayIndexMustDescribeTheArraySectionExactly) {
