@@ -13,6 +13,7 @@
 #include "viaface/base/atomic_output_folder.h"
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/corpus/audio_resampling.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_csv.h"
@@ -145,14 +146,8 @@ HeadMotion EstimateHeadMotionOf(const MarkerTrack& track, const fs::path& file, 
 }  // namespace
 
 MarkerMapping ReadMarkerMapping(const fs::path& path) {
-  std::ifstream stream(path);
-  if (!stream) throw InputError(path.string(), "", "cannot open marker mapping file");
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::parse_error& error) {
-    throw InputError(path.string(), "byte " + std::to_string(error.byte), std::string("not valid JSON: ") + error.what());
-  }
+  if (!fs::is_regular_file(path)) throw InputError(path.string(), "", "cannot open marker mapping file");
+  const nlohmann::json root = base::ReadJsonFile(path);
   if (!root.is_object()) throw InputError(path.string(), "", "the mapping must be a JSON object");
   MarkerMapping mapping;
   std::set<std::string> targets;

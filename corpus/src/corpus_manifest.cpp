@@ -8,6 +8,7 @@
 
 #include "viaface/base/atomic_output_file.h"
 #include "viaface/base/error.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/corpus/marker_file.h"
 
 namespace viaface::corpus {
@@ -60,14 +61,8 @@ std::optional<double> UnitToMm(std::string_view unit) {
 
 CorpusManifest ReadCorpusManifest(const std::filesystem::path& manifest_path) {
   ManifestReader reader{manifest_path.string()};
-  std::ifstream stream(manifest_path);
-  if (!stream) reader.Fail("", "cannot open corpus manifest");
-  json root;
-  try {
-    root = json::parse(stream);
-  } catch (const json::parse_error& error) {
-    reader.Fail("byte " + std::to_string(error.byte), std::string("not valid JSON: ") + error.what());
-  }
+  if (!std::filesystem::is_regular_file(manifest_path)) reader.Fail("", "cannot open corpus manifest");
+  const json root = base::ReadJsonFile(manifest_path);
   if (!root.is_object()) reader.Fail("", "the manifest must be a JSON object");
   if (reader.String(root, "format", "top level") != kCorpusManifestMagic) {
     reader.Fail("field 'format'", std::string("expected '") + kCorpusManifestMagic + "'");

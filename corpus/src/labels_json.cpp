@@ -10,6 +10,7 @@
 #include "viaface/base/atomic_output_file.h"
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/base/utf8.h"
 
 namespace viaface::corpus {
@@ -42,14 +43,7 @@ std::string Text(const json& value, const std::string& name, const std::string& 
 }  // namespace
 
 Labels ParseLabelsJson(std::string_view text, const std::string& name) {
-  json root;
-  try {
-    root = json::parse(text.begin(), text.end());
-  } catch (const json::parse_error& error) {
-    const size_t byte = error.byte > 0 ? error.byte - 1 : 0;
-    throw InputError(name, "line " + std::to_string(detail::LineOfOffset(text, byte)),
-                     std::string("invalid JSON: ") + error.what());
-  }
+  const json root = base::ParseJson(text, name);
   if (!root.is_object()) throw InputError(name, "", "the top level is not a JSON object");
   if (Text(Member(root, "format", name, "format"), name, "format") != kMagic) {
     throw InputError(name, "format", std::string("not a viaface labels file (format must be \"") + kMagic + "\")");

@@ -10,6 +10,7 @@
 
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/face/posture_set_import.h"
 
 namespace viaface::face {
@@ -109,13 +110,7 @@ Eigen::Matrix3Xd BlendshapeRig::Apply(const std::map<std::string, double>& weigh
 }
 
 PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
-  const std::string text = base::ReadWholeFile(path);
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string(), "byte " + std::to_string(e.byte), "invalid JSON");
-  }
+  const nlohmann::json root = base::ReadJsonFile(path);
   PostureRecipe recipe;
   recipe.file = path;
   std::string place = "";

@@ -8,6 +8,7 @@
 #include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/base/project_data.h"
 #include "viaface/face/face_catalog.h"
 
@@ -59,10 +60,9 @@ std::vector<std::string> AssetManifest::sets() const {
 AssetManifest LoadAssetManifest() { return LoadAssetManifest(base::ProjectDataDir() / "assets" / "manifest.json"); }
 
 AssetManifest LoadAssetManifest(const std::filesystem::path& path) {
-  const std::string text = base::ReadWholeFile(path);
+  const nlohmann::json root = base::ReadJsonFile(path);
   AssetManifest manifest;
   try {
-    const nlohmann::json root = nlohmann::json::parse(text);
     int index = 0;
     for (const auto& item : root.at("files")) {
       AssetFile file;
@@ -83,9 +83,7 @@ AssetManifest LoadAssetManifest(const std::filesystem::path& path) {
       manifest.files.push_back(std::move(file));
       ++index;
     }
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string(), "byte " + std::to_string(e.byte), "invalid JSON");
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const nlohmann::json::exception& e) {  // "files" missing or not a list
     throw InputError(path.string(), "", e.what());
   }
   return manifest;

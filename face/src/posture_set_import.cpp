@@ -4,25 +4,12 @@
 #include <nlohmann/json.hpp>
 
 #include "viaface/base/error.h"
-#include "viaface/base/file_reading.h"
+#include "viaface/base/json_reading.h"
 
 namespace viaface::face {
 
-namespace {
-
-nlohmann::json ParseJson(const std::filesystem::path& path) {
-  const std::string text = base::ReadWholeFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path.string(), "byte " + std::to_string(e.byte), "invalid JSON: " + std::string(e.what()));
-  }
-}
-
-}  // namespace
-
 std::vector<MarkerBinding> ReadMarkerFile(const std::filesystem::path& path, int vertex_count) {
-  const nlohmann::json root = ParseJson(path);
+  const nlohmann::json root = base::ReadJsonFile(path);
   if (!root.is_object() || !root.contains("markers") || !root["markers"].is_array())
     throw InputError(path.string(), "", "expected an object with a \"markers\" array");
   std::vector<MarkerBinding> markers;
@@ -135,7 +122,7 @@ render::MeshTopology TopologyFromObj(const ObjMesh& mesh, const std::map<std::st
 
 PostureSetSpec ReadPostureSetSpec(const std::filesystem::path& folder) {
   const auto file = folder / "postures.json";
-  const nlohmann::json root = ParseJson(file);
+  const nlohmann::json root = base::ReadJsonFile(file);
   PostureSetSpec spec;
   try {
     spec.name = root.value("name", folder.filename().string());

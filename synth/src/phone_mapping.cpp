@@ -6,6 +6,7 @@
 #include <set>
 
 #include "viaface/base/error.h"
+#include "viaface/base/json_reading.h"
 #include "viaface/codex/codex_building.h"
 #include "viaface/codex/phone_classes.h"
 #include "viaface/frontend/spoken_chunk.h"
@@ -84,14 +85,8 @@ std::map<std::string, std::string> ReadMappingFile(const std::string& path, cons
                                                    frontend::Language language) {
   std::map<std::string, std::string> entries;
   if (path.empty()) return entries;
-  std::ifstream stream(path);
-  if (!stream) throw InputError(path, "", "cannot open the phone-mapping file");
-  nlohmann::json root;
-  try {
-    root = nlohmann::json::parse(stream);
-  } catch (const nlohmann::json::parse_error& error) {
-    throw InputError(path, "byte " + std::to_string(error.byte), std::string("not valid JSON: ") + error.what());
-  }
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "cannot open the phone-mapping file");
+  const nlohmann::json root = base::ReadJsonFile(path);
   if (!root.is_object())
     throw InputError(path, "", "a phone mapping is a JSON object {\"front-end phone\": \"codex phone\", …}");
   const std::set<std::string> known(inventory.begin(), inventory.end());

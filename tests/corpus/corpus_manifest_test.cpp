@@ -64,7 +64,7 @@ TEST(CorpusManifest, MalformedManifestsAreInputErrorsNamingTheFileAndPlace) {
     ADD_FAILURE() << "no error for " << text;
     return "";
   };
-  EXPECT_NE(message("{\"format\": \"viaface-corpus\", ").find("byte"), std::string::npos);
+  EXPECT_NE(message("{\"format\": \"viaface-corpus\", ").find("line 1, column 30"), std::string::npos);
   EXPECT_NE(message("{\"format\": \"other\", \"version\": 1}").find("format"), std::string::npos);
   EXPECT_NE(message("{\"format\": \"viaface-corpus\", \"version\": 2}").find("version"), std::string::npos);
   const std::string head = R"({"format": "viaface-corpus", "version": 1, "speaker": "s", "language": "en",

@@ -69,7 +69,7 @@ TEST(LabelsJsonTest, WriteThenReadIsIdentical) {
 
 TEST(LabelsJsonTest, BadContentNamesThePlace) {
   const std::string head = R"({"format": "viaface-labels", "version": 1, )";
-  EXPECT_EQ(ParseError("{\n\"format\": \n").place(), "line 3");
+  EXPECT_EQ(ParseError("{\n\"format\": \n").place(), "line 3, column 1");
   EXPECT_EQ(ParseError(R"({"format": "other", "version": 1, "tiers": []})").place(), "format");
   EXPECT_EQ(ParseError(R"({"format": "viaface-labels", "version": 2, "tiers": []})").place(), "version");
   EXPECT_EQ(ParseError(head + R"("tiers": [{"name": "p", "labels": [{"start_s": 0, "end_s": "1", "text": "a"}]}]})").place(),

@@ -166,7 +166,7 @@ TEST(PhoneMapping, AMappingFileOverridesAndIsChecked) {
   EXPECT_NE(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, array); }).cause().find("JSON object"),
             std::string::npos);
   const std::string broken = WriteFile(dir, "broken.json", "{\"zh\": ");
-  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, broken); }).place().substr(0, 5), "byte ");
+  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, broken); }).place(), "line 1, column 8");
   EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, (dir / "none.json").string()); }).file(),
             (dir / "none.json").string());
   std::filesystem::remove_all(dir);
