@@ -55,6 +55,8 @@ class FileLock {
 
 }  // namespace
 
+std::string KeyDigest(std::string_view key) { return Sha256Hex(key).substr(0, 16); }
+
 std::filesystem::path CacheDir(std::string_view kind) {
   if (const auto env = Env("VIAFACE_CACHE"); !env.empty()) return std::filesystem::path(env) / kind;
   if (const auto xdg = Env("XDG_CACHE_HOME"); !xdg.empty()) return std::filesystem::path(xdg) / "viaface" / kind;

@@ -50,7 +50,7 @@ std::string CacheKey(const std::string& name, const FaceCatalogOptions& options)
       for (const auto& file : manifest.files)
         if (file.set == set) key << file.relative_path << " " << file.sha256 << "\n";
   }
-  return base::Sha256Hex(key.str()).substr(0, 16);
+  return base::KeyDigest(key.str());
 }
 
 }  // namespace

@@ -13,7 +13,6 @@
 #include <set>
 
 #include "viaface/base/cached_artefact.h"
-#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 #include "viaface/codex/codex_file.h"
 #include "viaface/corpus/absolute_orientation.h"
@@ -359,16 +358,14 @@ DefaultCodex EnsureDefaultCodex(const face::FaceModel& model, const std::string&
                           language + "\n" + kCodexBuilderVersion + "\n" + std::to_string(codex::kCodexFileVersion) +
                           "\n" + FaceModelFingerprint(model) + "\n" + DescribeCodexTrainingOptions(options) + "\n";
   const std::filesystem::path path =
-      CodexCacheDir() / ("default-" + language + "-" + base::Sha256Hex(key).substr(0, 16) + ".codex");
-  base::CachedArtefactOptions cache_options;
-  if (progress) cache_options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
+      CodexCacheDir() / ("default-" + language + "-" + base::KeyDigest(key) + ".codex");
   const base::CachedArtefact made = base::EnsureCachedArtefact(
       path,
       [&](const std::filesystem::path& temp) {
         if (progress) options.build.progress = [&progress](int done, int total) { progress("codex", done, total); };
         codex::WriteCodexFile(temp, BuildCodexFromCorpus(corpus::LoadCorpus(corpus_dir), options));
       },
-      cache_options);
+      WaitReportedTo(progress));
   result.path = made.path;
   result.generated = made.built;
   return result;

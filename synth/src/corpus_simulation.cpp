@@ -17,7 +17,6 @@
 
 #include "gesture_targets_table.h"
 #include "viaface/base/cached_artefact.h"
-#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
 #include "viaface/base/project_data.h"
@@ -371,7 +370,7 @@ DefaultCorpus EnsureDefaultCorpus(const face::FaceModel& model, const DefaultCor
   if (want_en) key += "en\n" + base::ReadWholeFile(scripts / "script_en.txt");
   if (want_ja) key += "ja\n" + base::ReadWholeFile(scripts / "script_ja.txt");
   DefaultCorpus result;
-  result.root = cache / ("default-" + base::Sha256Hex(key).substr(0, 16));
+  result.root = cache / ("default-" + base::KeyDigest(key));
   if (want_en) result.en = result.root / "en";
   if (want_ja) result.ja = result.root / "ja";
 
@@ -395,13 +394,18 @@ DefaultCorpus EnsureDefaultCorpus(const face::FaceModel& model, const DefaultCor
   return result;
 }
 
+base::CachedArtefactOptions WaitReportedTo(
+    const std::function<void(const std::string& stage, int done, int total)>& progress) {
+  base::CachedArtefactOptions options;
+  if (progress) options.on_wait = [progress] { progress(kWaitingStage, 0, 1); };
+  return options;
+}
+
 DefaultCorpus EnsureDefaultCorpusWithProgress(
     const face::FaceModel& model, const std::function<void(const std::string& stage, int done, int total)>& progress) {
   DefaultCorpusOptions options;
-  if (progress) {
-    progress("corpus", 0, 1);
-    options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
-  }
+  options.on_wait = WaitReportedTo(progress).on_wait;
+  if (progress) progress("corpus", 0, 1);
   DefaultCorpus corpus = EnsureDefaultCorpus(model, options);
   if (progress) progress("corpus", 1, 1);
   return corpus;

@@ -11,7 +11,6 @@
 #include <sstream>
 
 #include "viaface/base/cached_artefact.h"
-#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 #include "viaface/corpus/corpus_stats.h"
 #include "viaface/corpus/track_resampling.h"
@@ -709,16 +708,14 @@ DefaultAcousticModel EnsureDefaultAcousticModel(const face::FaceModel& model, co
                           std::to_string(acoustics::kFaceAcousticModelFileVersion) + "\n" +
                           FaceModelFingerprint(model) + "\n" + DescribeOptions(options) + "\n";
   const std::filesystem::path path =
-      base::CacheDir("acoustics") / ("default-" + language + "-" + base::Sha256Hex(key).substr(0, 16) + ".acm");
-  base::CachedArtefactOptions cache_options;
-  if (progress) cache_options.on_wait = [&progress] { progress(kWaitingStage, 0, 1); };
+      base::CacheDir("acoustics") / ("default-" + language + "-" + base::KeyDigest(key) + ".acm");
   const base::CachedArtefact made = base::EnsureCachedArtefact(
       path,
       [&](const std::filesystem::path& temp) {
         options.progress = progress;
         TrainFaceAcoustics(corpus::LoadCorpus(corpus_dir), options).model.Save(temp);
       },
-      cache_options);
+      WaitReportedTo(progress));
   result.path = made.path;
   result.generated = made.built;
   return result;

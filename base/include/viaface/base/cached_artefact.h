@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <string>
 #include <string_view>
 
 namespace viaface::base {
@@ -13,6 +14,10 @@ namespace viaface::base {
 /// $VIAFACE_CACHE/KIND, else $XDG_CACHE_HOME/viaface/KIND, else ~/.cache/viaface/KIND. Not
 /// created. Throws InputError when none of the three variables is set.
 std::filesystem::path CacheDir(std::string_view kind);
+
+/// The part of a cached artefact's name that its key gives: the first 16 hex digits of the key's
+/// SHA-256 (e.g. "default-en-" + KeyDigest(key) + ".codex").
+std::string KeyDigest(std::string_view key);
 
 enum class ArtefactShape { kFile, kFolder };
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "viaface/base/cached_artefact.h"
 #include "viaface/face/face_model.h"
 #include "viaface/synth/gestural_model.h"
 
@@ -102,6 +103,11 @@ DefaultCorpus EnsureDefaultCorpus(const face::FaceModel& model, const DefaultCor
 /// The stage a (stage, done, total) progress callback is given while this process waits for
 /// another one that is making the same cached artefact.
 inline constexpr const char* kWaitingStage = "waiting for another viaface process";
+
+/// Cache options that report a wait for another process to `progress` (may be empty) as
+/// kWaitingStage 0 / 1.
+base::CachedArtefactOptions WaitReportedTo(
+    const std::function<void(const std::string& stage, int done, int total)>& progress);
 
 /// EnsureDefaultCorpus (default options) reporting to a progress callback (may be empty): stage
 /// "corpus" 0 / 1 before and 1 / 1 after, kWaitingStage while another process makes it.
