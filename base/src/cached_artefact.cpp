@@ -12,6 +12,7 @@
 
 #include "viaface/base/atomic_output_file.h"
 #include "viaface/base/atomic_output_folder.h"
+#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 
 namespace viaface::base {
