@@ -28,8 +28,9 @@ void ExpectContiguousOver(const corpus::LabelTier& tier, double duration_s) {
   EXPECT_DOUBLE_EQ(tier.labels.back().end_s, duration_s);
   for (size_t i = 0; i < tier.labels.size(); ++i) {
     EXPECT_LT(tier.labels[i].start_s, tier.labels[i].end_s) << tier.name << " label " << i;
-    if (i > 0) EXPECT_DOUBLE_EQ(tier.labels[i - 1].end_s, tier.labels[i].start_s) << tier.name << " label " << i;
-    if (i > 0) EXPECT_FALSE(tier.labels[i - 1].text == "pau" && tier.labels[i].text == "pau");
+    if (i == 0) continue;
+    EXPECT_DOUBLE_EQ(tier.labels[i - 1].end_s, tier.labels[i].start_s) << tier.name << " label " << i;
+    EXPECT_FALSE(tier.labels[i - 1].text == "pau" && tier.labels[i].text == "pau");
   }
 }
 
@@ -64,12 +65,14 @@ TEST(ForcedAligner, UnknownWordsAreAllNamedInTheError) {
 
 TEST(ForcedAligner, BadExtraPronunciationIsRefused) {
   VIAFACE_REQUIRE_POCKETSPHINX_MODEL();
-  EXPECT_THROW(ForcedAligner(AlignmentOptions{.extra_pronunciations = {{"foo", "f xx"}}}), InputError);
+  EXPECT_THROW(ForcedAligner{testing::WithPronunciations({{"foo", "f xx"}})}, InputError);
 }
 
 TEST(ForcedAligner, MissingModelFolderIsNamed) {
   try {
-    ForcedAligner aligner(AlignmentOptions{.acoustic_model_dir = "/nonexistent/model"});
+    AlignmentOptions options;
+    options.acoustic_model_dir = "/nonexistent/model";
+    ForcedAligner aligner(options);
     FAIL() << "no error";
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "/nonexistent/model");

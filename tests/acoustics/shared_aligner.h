@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <string>
+#include <utility>
 
 #include "viaface/acoustics/forced_aligner.h"
 
@@ -17,8 +20,16 @@ inline bool ModelInstalled() {
          std::filesystem::is_regular_file(defaults.dictionary_path);
 }
 
+/// The default options with extra pronunciations (assigned: GCC 12 warns on a designated
+/// initializer that leaves members out, -Wmissing-field-initializers).
+inline AlignmentOptions WithPronunciations(std::map<std::string, std::string> extra) {
+  AlignmentOptions options;
+  options.extra_pronunciations = std::move(extra);
+  return options;
+}
+
 inline ForcedAligner& SharedAligner() {
-  static ForcedAligner aligner(AlignmentOptions{.extra_pronunciations = {{"zorblat", "z ao r b l ae t"}}});
+  static ForcedAligner aligner{WithPronunciations({{"zorblat", "z ao r b l ae t"}})};
   return aligner;
 }
 

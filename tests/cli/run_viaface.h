@@ -27,6 +27,6 @@ inline RunResult RunViaface(const std::string& args) {
 }
 
 /// A path quoted for the shell (test paths hold no single quotes).
-inline std::string Quote(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string Quote(const std::filesystem::path& p) { return "'" + p.native() + "'"; }
 
 }  // namespace viaface::testing

@@ -154,7 +154,7 @@ TEST(CodexBuildingTest, OutputIsByteIdenticalForAnyThreadCount) {
   for (int i = 0; i < 7; ++i) {
     std::vector<TrainingPhone> labels = Labels();
     labels[2].phone = i % 2 ? "iy" : "aa";
-    corpus.push_back(Utterance("u" + std::to_string(i), Planted(2, i), labels));
+    corpus.push_back(Utterance(std::string("u").append(std::to_string(i)), Planted(2, i), labels));
   }
   corpus[4].phones.clear();  // skipped, noted
   auto build = [&](int threads, std::vector<int>* calls) {

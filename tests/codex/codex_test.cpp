@@ -239,8 +239,8 @@ TEST(CodexTest, ContentsThatBreakTheInvariantAreRefusedNamingTheUtterance) {
   ExpectRefused([](CodexContents& c) { c.utterances[1].via.times.front() = 1.02; }, "utterance u2", "first via point");
   ExpectRefused([](CodexContents& c) { c.utterances[1].via.times.back() = 1.88; }, "utterance u2", "last via point");
   ExpectRefused([](CodexContents& c) { c.utterances[1].id = "u1"; }, "utterance u1", "twice");
-  ExpectRefused([](CodexContents& c) { c.phones[3] = "b"; }, "phones", "twice");
-  ExpectRefused([](CodexContents& c) { c.phones[3] = "#"; }, "phones", "edge");
+  ExpectRefused([](CodexContents& c) { c.phones[3] = std::string("b"); }, "phones", "twice");
+  ExpectRefused([](CodexContents& c) { c.phones[3] = std::string("#"); }, "phones", "edge");
   ExpectRefused([](CodexContents& c) { c.channels.output_map.resize(3, 3); }, "channels", "output map");
   ExpectRefused([](CodexContents& c) { c.channels.neutral_markers = Eigen::VectorXd::Zero(2); }, "channels", "neutral");
   ExpectRefused([](CodexContents& c) { c.channels.rate_hz = 0; }, "channels", "rate");

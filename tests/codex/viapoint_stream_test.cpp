@@ -28,7 +28,7 @@ ViaPointStreamHeader SmallHeader(int channels) {
   h.basis = ChannelBasis::kMarkers;
   h.model_name = "builtin";
   h.model_fingerprint = "sha256:0123abcd";
-  for (int c = 0; c < channels; ++c) h.channel_names.push_back("M" + std::to_string(c / 3) + "." + "xyz"[c % 3]);
+  for (int c = 0; c < channels; ++c) h.channel_names.push_back(std::string("M").append(std::to_string(c / 3)) + "." + "xyz"[c % 3]);
   h.tick_rate_hz = 60.0;
   h.start_time_s = 0.25;
   h.duration_s = 2.0;
@@ -55,7 +55,7 @@ ViaPointStream RandomStream(std::mt19937& rng) {
   h.model_name = rng() % 3 ? "face " + std::to_string(rng() % 100) : "";
   h.model_fingerprint = std::string(rng() % 70, 'f');
   const int channels = channel_count(rng);
-  for (int c = 0; c < channels; ++c) h.channel_names.push_back("c" + std::to_string(c + 1));
+  for (int c = 0; c < channels; ++c) h.channel_names.push_back(std::string("c").append(std::to_string(c + 1)));
   h.tick_rate_hz = std::vector<double>{60.0, 100.0, 1000.0, 7.5}[rng() % 4];
   h.start_time_s = std::uniform_real_distribution<double>(-5.0, 100.0)(rng);
   h.quantiser_steps.resize(channels);

@@ -213,8 +213,8 @@ TEST(BuiltinHead, HasTheCanonicalMarkersAndHeadMarkersNeverMove) {
       seen_face.insert(m.name);
       EXPECT_GT(travel, 1.0) << m.name << " sees no posture";
       // _L markers on the subject's left.
-      if (m.name.ends_with("_L")) EXPECT_GT(Marker(s, 0, m.name).x(), 5.0) << m.name;
-      if (m.name.ends_with("_R")) EXPECT_LT(Marker(s, 0, m.name).x(), -5.0) << m.name;
+      if (m.name.ends_with("_L")) { EXPECT_GT(Marker(s, 0, m.name).x(), 5.0) << m.name; }
+      if (m.name.ends_with("_R")) { EXPECT_LT(Marker(s, 0, m.name).x(), -5.0) << m.name; }
     }
   }
   EXPECT_EQ(seen_face, face);

@@ -13,7 +13,7 @@ void ExpectContiguous(const frontend::Speech& speech) {
   EXPECT_NEAR(speech.phones.back().end_s, speech.audio.duration_s(), 1e-9);
   for (size_t i = 0; i < speech.phones.size(); ++i) {
     EXPECT_GT(speech.phones[i].end_s, speech.phones[i].start_s) << i;
-    if (i > 0) EXPECT_DOUBLE_EQ(speech.phones[i].start_s, speech.phones[i - 1].end_s);
+    if (i > 0) { EXPECT_DOUBLE_EQ(speech.phones[i].start_s, speech.phones[i - 1].end_s); }
   }
 }
 

@@ -75,7 +75,7 @@ TEST(JapaneseFrontEnd, MoraTimingRunsAtTheRequestedRate) {
   const auto phones = frontend::MoraTimedPhones(morae, options);
   double speech_s = 0;
   for (size_t i = 0; i < phones.size(); ++i) {
-    if (i > 0) EXPECT_DOUBLE_EQ(phones[i].start_s, phones[i - 1].end_s);
+    if (i > 0) { EXPECT_DOUBLE_EQ(phones[i].start_s, phones[i - 1].end_s); }
     if (phones[i].phone != "pau") speech_s += phones[i].end_s - phones[i].start_s;
   }
   EXPECT_EQ(phones.front().phone, "pau");

@@ -97,7 +97,7 @@ TEST(CorpusSimulation, WritesASimulatedCorpusThatReadsBack) {
       for (int c = 0; c < csv.positions.cols(); ++c) {
         const double a = csv.positions(f, c), b = u.markers->positions(f, c);
         ASSERT_EQ(std::isnan(a), std::isnan(b));
-        if (!std::isnan(a)) ASSERT_NEAR(a, b, 1e-3);
+        if (!std::isnan(a)) { ASSERT_NEAR(a, b, 1e-3); }
         dropouts += std::isnan(a);
       }
   }

@@ -133,7 +133,7 @@ TEST(ViaPointCoding, DecodingRefusesAStreamOfAnotherFaceModelNamingBoth) {
   stream.header.basis = codex::ChannelBasis::kFaceCoefficients;
   stream.header.model_name = "builtin";
   stream.header.model_fingerprint = FaceModelFingerprint(Model());
-  for (int j = 0; j < Model().component_count(); ++j) stream.header.channel_names.push_back("c" + std::to_string(j + 1));
+  for (int j = 0; j < Model().component_count(); ++j) stream.header.channel_names.push_back(std::string("c").append(std::to_string(j + 1)));
   stream.header.duration_s = 1.0;
   stream.header.quantiser_steps = Eigen::VectorXd::Constant(Model().component_count(), 0.01);
   stream.ticks = {0, 30};
