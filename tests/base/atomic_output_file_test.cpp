@@ -5,6 +5,7 @@
 #include <fstream>
 #include <string>
 
+#include "file_contents.h"
 #include "test_assets.h"
 #include "viaface/base/error.h"
 
@@ -13,10 +14,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Contents(const fs::path& path) {
-  std::ifstream stream(path);
-  return std::string((std::istreambuf_iterator<char>(stream)), std::istreambuf_iterator<char>());
-}
+using testing::FileContents;
 
 class AtomicOutputFileTest : public ::testing::Test {
  protected:
@@ -35,7 +33,7 @@ TEST_F(AtomicOutputFileTest, TemporaryIsAHiddenSiblingAndCommitRenamesIt) {
   EXPECT_FALSE(fs::exists(path));
   output.Commit();
   EXPECT_TRUE(output.committed());
-  EXPECT_EQ(Contents(path), "new");
+  EXPECT_EQ(FileContents(path), "new");
   EXPECT_FALSE(fs::exists(output.temp_path()));
 }
 
@@ -49,7 +47,7 @@ TEST_F(AtomicOutputFileTest, UncommittedOutputIsRemovedAndTheOldFileKept) {
     std::ofstream(temp) << "half-writ";
   }  // no Commit: as if the writer had thrown
   EXPECT_FALSE(fs::exists(temp));
-  EXPECT_EQ(Contents(path), "old");
+  EXPECT_EQ(FileContents(path), "old");
 }
 
 TEST_F(AtomicOutputFileTest, CommitReplacesAnExistingFile) {
@@ -58,7 +56,7 @@ TEST_F(AtomicOutputFileTest, CommitReplacesAnExistingFile) {
   AtomicOutputFile output(path);
   std::ofstream(output.temp_path()) << "new";
   output.Commit();
-  EXPECT_EQ(Contents(path), "new");
+  EXPECT_EQ(FileContents(path), "new");
 }
 
 TEST_F(AtomicOutputFileTest, TwoOutputsToOnePathGetDistinctTemporaries) {
