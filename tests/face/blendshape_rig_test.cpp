@@ -182,11 +182,11 @@ void CheckImportedFace(const face::FaceModelSource& source, const std::string& l
   ASSERT_GE(open, 0);
   for (const auto& m : source.markers) {
     const Eigen::Vector3d p = MarkerIn(source, m.name, relaxed);
-    if (m.name.ends_with("_L")) EXPECT_GT(p.x(), 5.0) << label << " " << m.name;
-    if (m.name.ends_with("_R")) EXPECT_LT(p.x(), -5.0) << label << " " << m.name;
-    if (m.role == corpus::MarkerRole::kHead)
-      for (int k = 0; k < 8; ++k)
-        EXPECT_LT((MarkerIn(source, m.name, k) - p).norm(), 1e-9) << label << " " << m.name << " posture " << k;
+    if (m.name.ends_with("_L")) { EXPECT_GT(p.x(), 5.0) << label << " " << m.name; }
+    if (m.name.ends_with("_R")) { EXPECT_LT(p.x(), -5.0) << label << " " << m.name; }
+    if (m.role != corpus::MarkerRole::kHead) continue;
+    for (int k = 0; k < 8; ++k)
+      EXPECT_LT((MarkerIn(source, m.name, k) - p).norm(), 1e-9) << label << " " << m.name << " posture " << k;
   }
   const auto y = [&](const char* name) { return MarkerIn(source, name, relaxed).y(); };
   EXPECT_GT(y("LIP_UPPER"), y("LIP_LOWER")) << label;
@@ -211,7 +211,7 @@ void CheckImportedFace(const face::FaceModelSource& source, const std::string& l
   EXPECT_GT(width(i), width(u) + 4.0) << label;
 }
 
-TEST(BlendshapeRig, MakeHumanRecipeGivesSevenComponentsAndPlausibleMarkers) {
+TEST(BlendshapeRigDataTest, MakeHumanRecipeGivesSevenComponentsAndPlausibleMarkers) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const auto start = std::chrono::steady_clock::now();
   face::RigFaceSummary summary;
@@ -233,7 +233,7 @@ TEST(BlendshapeRig, MakeHumanRecipeGivesSevenComponentsAndPlausibleMarkers) {
   CheckImportedFace(source, "makehuman");
 }
 
-TEST(BlendshapeRig, IctRecipeGivesSevenComponentsAndPlausibleMarkers) {
+TEST(BlendshapeRigDataTest, IctRecipeGivesSevenComponentsAndPlausibleMarkers) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const auto start = std::chrono::steady_clock::now();
   face::RigFaceSummary summary;

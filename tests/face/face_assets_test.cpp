@@ -1,36 +1,27 @@
 #include "viaface/face/face_assets.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <zlib.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <optional>
 
+#include "scoped_env.h"
 #include "test_assets.h"
+#include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
 
 namespace viaface::face {
 namespace {
 
-// Sets an environment variable for one scope and restores the old value.
-class ScopedEnv {
- public:
-  ScopedEnv(const char* name, const char* value) : name_(name) {
-    if (const char* old = std::getenv(name)) old_ = old;
-    if (value) ::setenv(name, value, 1);
-    else ::unsetenv(name);
-  }
-  ~ScopedEnv() {
-    if (old_) ::setenv(name_, old_->c_str(), 1);
-    else ::unsetenv(name_);
-  }
-
- private:
-  const char* name_;
-  std::optional<std::string> old_;
-};
+using testing::ScopedEnv;
 
 std::string ErrorOf(const std::function<void()>& f) {
   try {
@@ -87,7 +78,7 @@ TEST(FaceAssets, CheckingAnEmptyFolderFindsEverySetIncomplete) {
   EXPECT_NE(ErrorOf([&] { face::CheckAssets(dir, {"nonsense"}); }).find("asset set 'nonsense': unknown"), std::string::npos);
 }
 
-TEST(FaceAssets, ImportVerifiesEveryChecksumAndRefusesAlteredBytes) {
+TEST(FaceAssetsDataTest, ImportVerifiesEveryChecksumAndRefusesAlteredBytes) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const auto to = testing::ScratchDir("assets-import");
   face::ImportAssets(assets, to);
@@ -257,6 +248,157 @@ TEST(FaceAssets, ZipMembersAreInflatedToTheirKnownContents) {
   std::string corrupt = kZip;
   corrupt[200] ^= 0x55;  // inside the deflated data (local header + name end at byte 66)
   EXPECT_NE(ErrorOf([&] { face::ExtractZipMember(corrupt, "viseme_aa.target", "t.zip"); }), "no error");
+}
+
+// A zip archive of one member, built by hand (PKWARE APPNOTE 4.3.7, 4.3.12, 4.3.16) so that its
+// directory can state any size: `data` as stored (method 0) or raw DEFLATE (method 8) bytes.
+struct ZipMember {
+  std::string name;
+  int method = 8;
+  std::string data;
+  std::uint32_t stated_size = 0;
+  std::uint32_t crc = 0;
+};
+
+void PutLe(std::string& out, std::uint32_t value, int bytes) {
+  for (int b = 0; b < bytes; ++b) out += static_cast<char>((value >> (8 * b)) & 0xFF);
+}
+
+std::string ZipOf(const ZipMember& m) {
+  std::string zip;
+  PutLe(zip, 0x04034b50, 4);  // local file header
+  PutLe(zip, 20, 2);
+  PutLe(zip, 0, 2);
+  PutLe(zip, m.method, 2);
+  PutLe(zip, 0, 4);  // time, date
+  PutLe(zip, m.crc, 4);
+  PutLe(zip, static_cast<std::uint32_t>(m.data.size()), 4);
+  PutLe(zip, m.stated_size, 4);
+  PutLe(zip, static_cast<std::uint32_t>(m.name.size()), 2);
+  PutLe(zip, 0, 2);
+  zip += m.name + m.data;
+  const auto directory = static_cast<std::uint32_t>(zip.size());
+  PutLe(zip, 0x02014b50, 4);  // central directory entry
+  PutLe(zip, 20, 2);
+  PutLe(zip, 20, 2);
+  PutLe(zip, 0, 2);
+  PutLe(zip, m.method, 2);
+  PutLe(zip, 0, 4);
+  PutLe(zip, m.crc, 4);
+  PutLe(zip, static_cast<std::uint32_t>(m.data.size()), 4);
+  PutLe(zip, m.stated_size, 4);
+  PutLe(zip, static_cast<std::uint32_t>(m.name.size()), 2);
+  PutLe(zip, 0, 2 + 2 + 2 + 2);  // extra, comment, disk, internal attributes
+  PutLe(zip, 0, 4);              // external attributes
+  PutLe(zip, 0, 4);              // the local header's offset
+  zip += m.name;
+  const auto directory_size = static_cast<std::uint32_t>(zip.size()) - directory;
+  PutLe(zip, 0x06054b50, 4);  // end of central directory
+  PutLe(zip, 0, 4);
+  PutLe(zip, 1, 2);
+  PutLe(zip, 1, 2);
+  PutLe(zip, directory_size, 4);
+  PutLe(zip, directory, 4);
+  PutLe(zip, 0, 2);
+  return zip;
+}
+
+// Raw DEFLATE (no zlib header), as zip members hold it.
+std::string Deflate(const std::string& bytes) {
+  z_stream stream{};
+  EXPECT_EQ(deflateInit2(&stream, 9, Z_DEFLATED, -MAX_WBITS, 8, Z_DEFAULT_STRATEGY), Z_OK);
+  std::string out(deflateBound(&stream, bytes.size()), '\0');
+  stream.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(bytes.data()));
+  stream.avail_in = static_cast<uInt>(bytes.size());
+  stream.next_out = reinterpret_cast<Bytef*>(out.data());
+  stream.avail_out = static_cast<uInt>(out.size());
+  EXPECT_EQ(deflate(&stream, Z_FINISH), Z_STREAM_END);
+  out.resize(stream.total_out);
+  deflateEnd(&stream);
+  return out;
+}
+
+// Runs `f` in a forked child whose address space may grow by at most `headroom_mib` MiB beyond
+// what it has now; the child first proves the limit holds (1 GiB cannot be allocated), then
+// returns f's exit code. 100: the limit did not hold; 101: f threw std::bad_alloc.
+int InChildWithAddressSpaceLimit(std::size_t headroom_mib, const std::function<int()>& f) {
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    std::ifstream statm("/proc/self/statm");
+    std::size_t pages = 0;
+    statm >> pages;
+    const rlim_t limit = pages * static_cast<rlim_t>(::sysconf(_SC_PAGE_SIZE)) + (rlim_t{headroom_mib} << 20);
+    const rlimit rl{limit, limit};
+    if (::setrlimit(RLIMIT_AS, &rl) != 0) ::_exit(100);
+    volatile std::size_t gib = std::size_t{1} << 30;  // volatile: the allocation is not optimised away
+    void* volatile block = std::malloc(gib);
+    if (block != nullptr) ::_exit(100);
+    try {
+      ::_exit(f());
+    } catch (const std::bad_alloc&) {
+      ::_exit(101);
+    }
+  }
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// A zip bomb's directory: a member that claims 4 GB (0xFFFFFFF0 bytes; 0xFFFFFFFF would be the
+// zip64 marker) is refused by name and size, in a process that could not allocate 4 GB anyway —
+// under a 256 MiB address-space headroom, where a reservation of the stated size would throw.
+TEST(FaceAssets, ZipMemberClaimingFourGigabytesIsRefusedWithoutAllocatingIt) {
+  const std::string zip = ZipOf({"bomb.target", 8, Deflate(std::string(4096, '\0')), 0xFFFFFFF0u, 0});
+  const int code = InChildWithAddressSpaceLimit(256, [&] {
+    const std::string error = ErrorOf([&] { face::ExtractZipMember(zip, "bomb.target", "bomb.zip"); });
+    const bool named = error.find("bomb.zip: byte ") == 0 && error.find("member 'bomb.target'") != std::string::npos;
+    return named && error.find("4294967280 bytes") != std::string::npos ? 0 : 1;
+  });
+  EXPECT_EQ(code, 0) << "0: refused, naming the member and its size; 1: another message (below); "
+                        "100: the address-space limit did not hold; 101: it allocated";
+  // The same in this process, to see the message.
+  const std::string error = ErrorOf([&] { face::ExtractZipMember(zip, "bomb.target", "bomb.zip"); });
+  EXPECT_NE(error.find("member 'bomb.target': the directory says it unpacks to 4294967280 bytes, more than the "
+                       "268435456 an asset may have"),
+            std::string::npos)
+      << error;
+}
+
+TEST(FaceAssets, ZipMemberClaimingMoreThanItsCompressedSizeCanGiveIsRefusedBeforeInflating) {
+  // 200 MiB (within kMaxMemberBytes) from a few bytes: more than DEFLATE's 1032:1 allows.
+  const std::string data = Deflate("tiny");
+  const std::string zip = ZipOf({"ratio.target", 8, data, 200u << 20, 0});
+  const int code = InChildWithAddressSpaceLimit(64, [&] {
+    const std::string error = ErrorOf([&] { face::ExtractZipMember(zip, "ratio.target", "r.zip"); });
+    return error.find("member 'ratio.target'") != std::string::npos &&
+                   error.find("unpack to 209715200, more than DEFLATE can give") != std::string::npos
+               ? 0
+               : 1;
+  });
+  EXPECT_EQ(code, 0) << ErrorOf([&] { face::ExtractZipMember(zip, "ratio.target", "r.zip"); });
+}
+
+TEST(FaceAssets, ZipMemberThatInflatesToMoreThanItClaimsIsCutOffAtTheStatedSize) {
+  // 64 MiB of zeros (about 64 KB deflated) stated as 1000 bytes: inflating stops at 1000 bytes and
+  // the member is refused; with 32 MiB of address space to spare, inflating it whole could not fit.
+  const std::string big(std::size_t{64} << 20, '\0');
+  const std::string zip = ZipOf({"liar.target", 8, Deflate(big), 1000, base::Crc32(big)});
+  const auto extract = [&] { face::ExtractZipMember(zip, "liar.target", "liar.zip"); };
+  const int code = InChildWithAddressSpaceLimit(32, [&] {
+    return ErrorOf(extract).find("unpacks to more than the directory's 1000 bytes") != std::string::npos ? 0 : 1;
+  });
+  EXPECT_EQ(code, 0) << ErrorOf(extract);
+  EXPECT_NE(ErrorOf(extract).find("liar.zip: byte 41: member 'liar.target': unpacks to more than the directory's 1000 bytes"),
+            std::string::npos)
+      << ErrorOf(extract);
+  // One that gives less than it claims is refused too; the truth is extracted.
+  const std::string text = "the stated size is the truth\n";
+  EXPECT_NE(ErrorOf([&] { face::ExtractZipMember(ZipOf({"short.target", 8, Deflate(text), 100, base::Crc32(text)}), "short.target", "s.zip"); })
+                .find("unpacked size differs from the directory's"),
+            std::string::npos);
+  const std::uint32_t size = static_cast<std::uint32_t>(text.size());
+  EXPECT_EQ(face::ExtractZipMember(ZipOf({"true.target", 8, Deflate(text), size, base::Crc32(text)}), "true.target", "t.zip"), text);
+  EXPECT_EQ(face::ExtractZipMember(ZipOf({"stored.target", 0, text, size, base::Crc32(text)}), "stored.target", "t.zip"), text);
 }
 
 }  // namespace

@@ -84,7 +84,7 @@ TEST(FaceCatalog, ExistingModelPathsPassThroughAndUnknownNamesAreRefused) {
   }
 }
 
-TEST(FaceCatalog, AutoPrefersIctThenMakeHuman) {
+TEST(FaceCatalogDataTest, AutoPrefersIctThenMakeHuman) {
   VIAFACE_REQUIRE_ASSETS(assets);
   EXPECT_EQ(face::AutoFaceName(assets), "ict");
   const auto partial = testing::ScratchDir("catalog-makehuman");
@@ -96,7 +96,7 @@ TEST(FaceCatalog, AutoPrefersIctThenMakeHuman) {
   std::filesystem::remove_all(partial);
 }
 
-TEST(FaceCatalog, MakeHumanIsBuiltOnceIntoTheCacheAndLoads) {
+TEST(FaceCatalogDataTest, MakeHumanIsBuiltOnceIntoTheCacheAndLoads) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const auto cache = testing::ScratchDir("catalog-mh-cache");
   face::FaceCatalogOptions options;

@@ -128,7 +128,7 @@ TEST(ObjIo, SameTopologyNamesTheFirstDifference) {
   EXPECT_EQ(why, "5 vs 6 vertices");
 }
 
-TEST(ObjIo, IctNeutralMeshReadsWithTheDocumentedCounts) {
+TEST(ObjIoDataTest, IctNeutralMeshReadsWithTheDocumentedCounts) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const auto start = std::chrono::steady_clock::now();
   const face::ObjMesh mesh = face::ReadObj(assets / "ict-facekit/generic_neutral_mesh.obj", {.scale_to_mm = 10.0});
