@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/acoustics/face_acoustic_model.h"
@@ -20,29 +22,30 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
-class AcousticsCliTest : public ::testing::Test {
+// A small simulated English corpus (five sentences, seed 3), a fixture.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("acoustics-cli", [](const fs::path& folder) {
+    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
+                                               "Please bring me my blue umbrella.\n"
+                                               "A big map of the world hung by the window.\n"
+                                               "She sells fresh fish on Sunday mornings.\n"
+                                               "My mother made a lemon pie for the party.\n";
+    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
+                      Quote(folder / "sim-en") + " --seed 3");
+  });
+}
+
+TEST(MakeFixtures, AcousticsCliCorpus) {
+  const auto made = NewFixture();
+  EXPECT_EQ(viaface::corpus::LoadCorpus(made->FixtureDir() / "sim-en").utterance_count(), 5);
+}
+
+class AcousticsCliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("acoustics-cli"));
-    std::ofstream(*dir_ / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                              "Please bring me my blue umbrella.\n"
-                                              "A big map of the world hung by the window.\n"
-                                              "She sells fresh fish on Sunday mornings.\n"
-                                              "My mother made a lemon pie for the party.\n";
-    const auto run = RunViaface("corpus simulate --face builtin --script " + Quote(*dir_ / "script_en.txt") +
-                                " --out " + Quote(Corpus()) + " --seed 3");
-    ASSERT_EQ(run.exit_code, 0) << run.output;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path Corpus() { return *dir_ / "sim-en"; }
-  static fs::path* dir_;
+  static fs::path Corpus() { return Fixture().FixtureDir() / "sim-en"; }
 };
-fs::path* AcousticsCliTest::dir_ = nullptr;
 
 TEST_F(AcousticsCliTest, TrainThenEvalPrintsTheTable) {
   const fs::path model = Dir() / "m.acm";

@@ -8,12 +8,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
-#include "scratch_folder.h"
 #include "viaface/render/movie_writer.h"
 
 namespace fs = std::filesystem;
@@ -22,6 +23,7 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
 // The built-in face through its postures: the mouth at rest, wide open from 0.5 to 1.1 s, at
 // rest again from 1.1 to 1.7 s, then an "a". Speech from this face should be loud where the
@@ -30,19 +32,24 @@ constexpr const char* kSequence = "relaxed:0.5,open:0.6,relaxed:0.6,a:0.4";
 constexpr double kSeconds = 2.1;
 constexpr double kOpenFrom = 0.6, kOpenTo = 1.0, kClosedFrom = 1.25, kClosedTo = 1.6;
 
-class AnimateAudioCliTest : public ::testing::Test {
+// The posed markers, a fixture; the suite also reads the default acoustic model of the built-in
+// face, which MakeFixtures.TheDefaultCorpusCodexAndAcousticModelAreInTheTestCache makes.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("animate-audio-cli", [](const fs::path& folder) {
+    RunViafaceOrThrow("face pose --face builtin --sequence " + std::string(kSequence) + " -o " +
+                      Quote(folder / "posed.csv"));
+  });
+}
+
+TEST(MakeFixtures, AnimateAudioCliMarkers) {
+  const auto made = NewFixture();
+  EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / "posed.csv"));
+}
+
+class AnimateAudioCliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new viaface::testing::ScratchFolder("animate-audio-cli");
-    const auto pose = RunViaface("face pose --face builtin --sequence " + std::string(kSequence) + " -o " + Quote(Markers()));
-    ASSERT_EQ(pose.exit_code, 0) << pose.output;
-  }
-  static void TearDownTestSuite() { delete dir_; }
-  static fs::path Dir() { return dir_->path(); }
-  static fs::path Markers() { return Dir() / "posed.csv"; }
-  static viaface::testing::ScratchFolder* dir_;
+  static fs::path Markers() { return Fixture().FixtureDir() / "posed.csv"; }
 };
-viaface::testing::ScratchFolder* AnimateAudioCliTest::dir_ = nullptr;
 
 double Rms(const std::vector<float>& samples, int rate_hz, double from_s, double to_s) {
   const auto a = static_cast<std::size_t>(from_s * rate_hz), b = static_cast<std::size_t>(to_s * rate_hz);

@@ -6,10 +6,12 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <numbers>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/corpus/audio.h"
@@ -26,6 +28,7 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
 // The sequence every fixture uses: the mouth is wide open from 0.4 to 1.0 s, closed from 1.0 to 1.4 s.
 constexpr const char* kSequence = "relaxed:0.4,open:0.6,relaxed:0.4,a:0.4";
@@ -41,31 +44,35 @@ void WriteTone(const fs::path& path, double seconds, int rate_hz = 16000, double
   viaface::corpus::WriteWav(path, tone);
 }
 
-class CliTest : public ::testing::Test {
+// The posed markers (with head sway and noise) and a tone as long as them, a fixture.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("cli", [](const fs::path& folder) {
+    RunViafaceOrThrow("face pose --face builtin --sequence " + std::string(kSequence) +
+                      " --head-sway 3 --head-sway-mm 4 --noise 0.05 -o " + Quote(folder / "posed.csv"));
+    WriteTone(folder / "tone.wav", kSequenceSeconds);
+  });
+}
+
+TEST(MakeFixtures, CliMarkersAndTone) {
+  const auto made = NewFixture();
+  EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / "posed.csv"));
+  EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / "tone.wav"));
+}
+
+class CliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("cli"));
-    const auto pose = RunViaface("face pose --face builtin --sequence " + std::string(kSequence) +
-                          " --head-sway 3 --head-sway-mm 4 --noise 0.05 -o " + Quote(Markers()));
-    ASSERT_EQ(pose.exit_code, 0) << pose.output;
-    WriteTone(Tone(), kSequenceSeconds);
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path Markers() { return *dir_ / "posed.csv"; }
-  static fs::path Tone() { return *dir_ / "tone.wav"; }
+  static fs::path Markers() { return Fixture().FixtureDir() / "posed.csv"; }
+  static fs::path Tone() { return Fixture().FixtureDir() / "tone.wav"; }
   static std::string Lines(const fs::path& p) {
     std::ifstream in(p);
     std::stringstream s;
     s << in.rdbuf();
     return s.str();
   }
-  static fs::path* dir_;
 };
-fs::path* CliTest::dir_ = nullptr;
+
+// The tests of CliTest that need the third-party data (ICT-FaceKit).
+class CliDataTest : public CliTest {};
 
 TEST_F(CliTest, AnimateWritesH264AndAacWithDurationsEqualWithinOneFrame) {
   const fs::path movie = Dir() / "posed.mp4";
@@ -340,7 +347,7 @@ TEST_F(CliTest, EverySubcommandHasHelpWithAnExample) {
   }
 }
 
-TEST_F(CliTest, TheIctFaceWithTeethAndEyesAnimatesWhenItsAssetsArePresent) {
+TEST_F(CliDataTest, TheIctFaceWithTeethAndEyesAnimatesWhenItsAssetsArePresent) {
   VIAFACE_REQUIRE_ASSETS(assets);  // ResolveFaceModel finds them through VIAFACE_ASSETS
   (void)assets;
   const fs::path markers = Dir() / "ict.csv", movie = Dir() / "ict.mp4";

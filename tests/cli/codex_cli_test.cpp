@@ -6,12 +6,14 @@
 
 #include <fstream>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <set>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/corpus/corpus_manifest.h"
@@ -23,6 +25,7 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
 std::string Contents(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -37,49 +40,48 @@ int Lines(const std::string& text) {
   return n;
 }
 
-class CodexCliTest : public ::testing::Test {
+// A small simulated English corpus (three sentences, seed 7), its codex, and what `codex build`
+// printed: a fixture.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("codex-cli", [](const fs::path& folder) {
+    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
+                                               "Please bring me my blue umbrella.\n"
+                                               "A big map of the world hung by the window.\n";
+    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
+                      Quote(folder / "sim-en") + " --seed 7");
+    std::ofstream(folder / "build-output.txt")
+        << RunViafaceOrThrow("codex build " + Quote(folder / "sim-en") + " -o " + Quote(folder / "sim-en.codex"));
+  });
+}
+
+TEST(MakeFixtures, CodexCliCorpusAndCodex) {
+  const auto made = NewFixture();
+  EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / "sim-en.codex"));
+}
+
+class CodexCliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("codex-cli"));
-    std::ofstream(*dir_ / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                              "Please bring me my blue umbrella.\n"
-                                              "A big map of the world hung by the window.\n";
-    const auto simulate = RunViaface("corpus simulate --face builtin --script " + Quote(*dir_ / "script_en.txt") +
-                                     " --out " + Quote(Corpus()) + " --seed 7");
-    ASSERT_EQ(simulate.exit_code, 0) << simulate.output;
-    build_output_ = new std::string;
-    const auto build = RunViaface("codex build " + Quote(Corpus()) + " -o " + Quote(Codex()));
-    *build_output_ = build.output;
-    ASSERT_EQ(build.exit_code, 0) << build.output;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-    delete build_output_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path Corpus() { return *dir_ / "sim-en"; }
-  static fs::path Codex() { return *dir_ / "sim-en.codex"; }
+  static fs::path Corpus() { return Fixture().FixtureDir() / "sim-en"; }
+  static fs::path Codex() { return Fixture().FixtureDir() / "sim-en.codex"; }
+  static std::string BuildOutput() { return Contents(Fixture().FixtureDir() / "build-output.txt"); }
   // Every labelled phone of the corpus, utterance by utterance.
   static std::vector<std::vector<std::string>> CorpusPhones() {
     const auto corpus = viaface::corpus::LoadCorpus(Corpus());
     std::vector<std::vector<std::string>> out;
     for (int i = 0; i < corpus.utterance_count(); ++i) {
       out.emplace_back();
-      for (const auto& l : viaface::corpus::ReadLabels(*corpus.LabelsPath(i)).Find("phones")->labels)
-        out.back().push_back(l.text);
+      // Held by name: a range-for keeps only its outermost temporary alive, not the Labels that
+      // Find's pointer points into.
+      const viaface::corpus::Labels labels = viaface::corpus::ReadLabels(*corpus.LabelsPath(i));
+      for (const auto& l : labels.Find("phones")->labels) out.back().push_back(l.text);
     }
     return out;
   }
-  static fs::path* dir_;
-  static std::string* build_output_;
 };
-fs::path* CodexCliTest::dir_ = nullptr;
-std::string* CodexCliTest::build_output_ = nullptr;
 
 TEST_F(CodexCliTest, BuildWritesTheCodexAndPrintsWhatIsInIt) {
   EXPECT_TRUE(fs::exists(Codex()));
-  const std::string& out = *build_output_;
+  const std::string out = BuildOutput();
   EXPECT_NE(out.find("3 utterances (0 skipped)"), std::string::npos) << out;
   std::size_t tokens = 0;
   std::set<std::string> phones;

@@ -3,9 +3,11 @@
 #include <sys/wait.h>
 
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/corpus/corpus_manifest.h"
@@ -16,6 +18,7 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
 std::string Contents(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -24,28 +27,29 @@ std::string Contents(const fs::path& p) {
   return s.str();
 }
 
-class CorpusCliTest : public ::testing::Test {
+// The scripts and a small simulated English corpus (three sentences, seed 7), a fixture.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("corpus-cli", [](const fs::path& folder) {
+    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
+                                               "Please bring me my blue umbrella.\n"
+                                               "A big map of the world hung by the window.\n";
+    std::ofstream(folder / "script_ja.txt") << "mukashi mukashi aru tokoro ni\n"
+                                               "ojiisan to obaasan ga sunde imashita\n";
+    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
+                      Quote(folder / "sim-en") + " --seed 7");
+  });
+}
+
+TEST(MakeFixtures, CorpusCliCorpus) {
+  const auto made = NewFixture();
+  EXPECT_EQ(viaface::corpus::LoadCorpus(made->FixtureDir() / "sim-en").utterance_count(), 3);
+}
+
+class CorpusCliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("corpus-cli"));
-    std::ofstream(*dir_ / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                              "Please bring me my blue umbrella.\n"
-                                              "A big map of the world hung by the window.\n";
-    std::ofstream(*dir_ / "script_ja.txt") << "mukashi mukashi aru tokoro ni\n"
-                                              "ojiisan to obaasan ga sunde imashita\n";
-    const auto run = RunViaface("corpus simulate --face builtin --script " + Quote(*dir_ / "script_en.txt") +
-                                " --out " + Quote(Corpus()) + " --seed 7");
-    ASSERT_EQ(run.exit_code, 0) << run.output;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path Corpus() { return *dir_ / "sim-en"; }
-  static fs::path* dir_;
+  static fs::path Script(const std::string& language) { return Fixture().FixtureDir() / ("script_" + language + ".txt"); }
+  static fs::path Corpus() { return Fixture().FixtureDir() / "sim-en"; }
 };
-fs::path* CorpusCliTest::dir_ = nullptr;
 
 TEST_F(CorpusCliTest, SimulatedCorpusIsMarkedSimulatedAndPassesItsOwnCheck) {
   const auto corpus = viaface::corpus::LoadCorpus(Corpus());
@@ -60,11 +64,11 @@ TEST_F(CorpusCliTest, SimulatedCorpusIsMarkedSimulatedAndPassesItsOwnCheck) {
 
 TEST_F(CorpusCliTest, SimulationIsDeterministicForASeed) {
   const fs::path again = Dir() / "sim-en-again", other = Dir() / "sim-en-other";
-  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Dir() / "script_en.txt") + " --out " +
+  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Script("en")) + " --out " +
                        Quote(again) + " --seed 7")
                 .exit_code,
             0);
-  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Dir() / "script_en.txt") + " --out " +
+  ASSERT_EQ(RunViaface("corpus simulate --face builtin --script " + Quote(Script("en")) + " --out " +
                        Quote(other) + " --seed 8")
                 .exit_code,
             0);
@@ -130,7 +134,7 @@ TEST_F(CorpusCliTest, ImportMakesACorpusFromAFolderOfRecordings) {
 TEST_F(CorpusCliTest, JapaneseScriptsSimulateFromRomaji) {
   const fs::path out = Dir() / "sim-ja";
   const auto run = RunViaface("corpus simulate --face builtin --language ja --script " +
-                              Quote(Dir() / "script_ja.txt") + " --out " + Quote(out) + " --seed 1");
+                              Quote(Script("ja")) + " --out " + Quote(out) + " --seed 1");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const auto corpus = viaface::corpus::LoadCorpus(out);
   EXPECT_EQ(corpus.manifest().language, "ja");

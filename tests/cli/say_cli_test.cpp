@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/codex/codex_file.h"
@@ -66,11 +68,12 @@ void BuildCodex(const synth::SimulationScript& script, const fs::path& dir, cons
   viaface::codex::WriteCodexFile(codex_file, synth::BuildCodexFromCorpus(corpus::LoadCorpus(dir), training));
 }
 
-class SayCliTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("say-cli"));
-    // English: every viseme class of flite's inventory, bilabials and open vowels in plenty.
+// The suite's codexes and acoustic models, made with the library from small simulated corpora:
+// a fixture. FOLDER/en.codex (every viseme class of flite's inventory, bilabials and open vowels in
+// plenty), en.acm (a face-to-acoustics model of that corpus), mocha-lips.acm (a model of another
+// marker set, fitted to noise), ja.codex (Momotaro) and tiny.codex (one word).
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("say-cli", [](const fs::path& folder) {
     BuildCodex({{{"en_a", "en", "Bob bought a big bag of bagels."},
                  {"en_b", "en", "Papa may buy a pair of purple boots."},
                  {"en_c", "en", "The quick brown fox jumps over the lazy dog."},
@@ -78,12 +81,12 @@ class SayCliTest : public ::testing::Test {
                  {"en_e", "en", "Oil boils in the choice pot, and the cow ate hay."},
                  {"en_f", "en", "Who would push the wool hook with a thin thumb?"},
                  {"en_g", "en", "The birch canoe slid on the smooth planks."}}},
-               *dir_ / "corpus-en", EnglishCodex());
-    // A face-to-acoustics model of that corpus (the default options: all 18 face markers).
-    const corpus::Corpus english = corpus::LoadCorpus(*dir_ / "corpus-en");
+               folder / "corpus-en", folder / "en.codex");
+    // The default options: all 18 face markers.
+    const corpus::Corpus english = corpus::LoadCorpus(folder / "corpus-en");
     synth::FaceAcousticCorpusOptions acoustic = synth::DefaultFaceAcousticOptions(Builtin());
-    synth::TrainFaceAcoustics(english, acoustic).model.Save(EnglishAcousticModel());
-    // A model of another marker set (MOCHA-TIMIT's lip coils), fitted to noise.
+    synth::TrainFaceAcoustics(english, acoustic).model.Save(folder / "en.acm");
+    // MOCHA-TIMIT's lip coils.
     viaface::acoustics::FaceAcousticUtterance noise{"noise", Eigen::MatrixXd::Random(400, 6),
                                                     Eigen::MatrixXd::Random(400, 13)};
     std::vector<std::string> outputs;
@@ -92,8 +95,8 @@ class SayCliTest : public ::testing::Test {
     viaface::acoustics::FaceAcousticModel other = viaface::acoustics::FaceAcousticModel::Train(
         {noise}, {"UL.x", "UL.y", "UL.z", "LL.x", "LL.y", "LL.z"}, outputs);
     other.metadata_json = R"({"basis": "markers", "markers": ["UL", "LL"]})";
-    other.Save(OtherMarkersAcousticModel());
-    // Japanese: the opening of Momotaro (every viseme class of the mora front end's inventory).
+    other.Save(folder / "mocha-lips.acm");
+    // Every viseme class of the mora front end's inventory.
     BuildCodex({{{"ja_a", "ja", "mukashi mukashi, aru tokoro ni, ojiisan to obaasan ga sunde imashita."},
                  {"ja_b", "ja", "ojiisan wa yama e shibakari ni, obaasan wa kawa e sentaku ni ikimashita."},
                  {"ja_c", "ja", "futari wa sono ko ni momotarou to iu namae o tsukemashita."},
@@ -101,23 +104,26 @@ class SayCliTest : public ::testing::Test {
                  {"ja_e", "ja", "obaasan wa kibidango o tsukutte kuremashita."},
                  {"ja_f", "ja", "kyou wa totemo ii tenki desu ne. shashin o totte mo ii desu ka."},
                  {"ja_g", "ja", "chairo no neko ga mado no soto o mite imasu. ryokou ni ikimashou."}}},
-               *dir_ / "corpus-ja", JapaneseCodex());
-    // Far too small: one word, so most of the phone set is missing.
-    BuildCodex({{{"en_tiny", "en", "Bob."}}}, *dir_ / "corpus-tiny", TinyCodex());
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path EnglishCodex() { return *dir_ / "en.codex"; }
-  static fs::path JapaneseCodex() { return *dir_ / "ja.codex"; }
-  static fs::path TinyCodex() { return *dir_ / "tiny.codex"; }
-  static fs::path EnglishAcousticModel() { return *dir_ / "en.acm"; }
-  static fs::path OtherMarkersAcousticModel() { return *dir_ / "mocha-lips.acm"; }
-  static fs::path* dir_;
+               folder / "corpus-ja", folder / "ja.codex");
+    // Far too small: most of the phone set is missing.
+    BuildCodex({{{"en_tiny", "en", "Bob."}}}, folder / "corpus-tiny", folder / "tiny.codex");
+  });
+}
+
+TEST(MakeFixtures, SayCliCodexesAndAcousticModels) {
+  const auto made = NewFixture();
+  for (const char* file : {"en.codex", "ja.codex", "tiny.codex", "en.acm", "mocha-lips.acm"})
+    EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / file)) << file;
+}
+
+class SayCliTest : public viaface::testing::CliSuite<NewFixture> {
+ protected:
+  static fs::path EnglishCodex() { return Fixture().FixtureDir() / "en.codex"; }
+  static fs::path JapaneseCodex() { return Fixture().FixtureDir() / "ja.codex"; }
+  static fs::path TinyCodex() { return Fixture().FixtureDir() / "tiny.codex"; }
+  static fs::path EnglishAcousticModel() { return Fixture().FixtureDir() / "en.acm"; }
+  static fs::path OtherMarkersAcousticModel() { return Fixture().FixtureDir() / "mocha-lips.acm"; }
 };
-fs::path* SayCliTest::dir_ = nullptr;
 
 // Mean luminance and share of dark pixels inside a box of the image.
 struct RegionStats {
@@ -331,7 +337,8 @@ TEST_F(SayCliTest, AudioFromTheFaceIsSyncedAndLoudestWhereTheMouthIsOpen) {
   }
   const double r = (n * sal - sa * sl) / std::sqrt((n * saa - sa * sa) * (n * sll - sl * sl));
   EXPECT_GT(r, 0.4) << "speech from the face barely follows the mouth";
-  const corpus::LabelTier* phones = corpus::ReadLabels(Dir() / "face-audio.TextGrid").Find("phones");
+  const corpus::Labels labels = corpus::ReadLabels(Dir() / "face-audio.TextGrid");  // named: Find points into it
+  const corpus::LabelTier* phones = labels.Find("phones");
   ASSERT_NE(phones, nullptr);
   double open = 0, closed = 0;
   int open_n = 0, closed_n = 0;

@@ -7,11 +7,13 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <regex>
 #include <sstream>
 #include <string>
 
+#include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
 #include "viaface/codex/via_point_extraction.h"
@@ -28,6 +30,7 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
+using viaface::testing::RunViafaceOrThrow;
 
 constexpr double kSeconds = 1.8;  // the posture sequence below
 
@@ -44,24 +47,24 @@ long long Number(const std::string& text, const std::string& pattern) {
   return std::stoll(m[1]);
 }
 
-class ViaPointCliTest : public ::testing::Test {
+// The posed markers (with head sway and noise), a fixture.
+std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
+  return std::make_unique<viaface::testing::CliFixture>("viapoint-cli", [](const fs::path& folder) {
+    RunViafaceOrThrow("face pose --face builtin --sequence relaxed:0.4,open:0.6,relaxed:0.4,a:0.4 "
+                      "--head-sway 3 --head-sway-mm 4 --noise 0.05 -o " +
+                      Quote(folder / "posed.csv"));
+  });
+}
+
+TEST(MakeFixtures, ViaPointCliMarkers) {
+  const auto made = NewFixture();
+  EXPECT_TRUE(fs::is_regular_file(made->FixtureDir() / "posed.csv"));
+}
+
+class ViaPointCliTest : public viaface::testing::CliSuite<NewFixture> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(viaface::testing::ScratchDir("viapoint-cli"));
-    const auto pose = RunViaface("face pose --face builtin --sequence relaxed:0.4,open:0.6,relaxed:0.4,a:0.4 "
-                                 "--head-sway 3 --head-sway-mm 4 --noise 0.05 -o " +
-                                 Quote(Markers()));
-    ASSERT_EQ(pose.exit_code, 0) << pose.output;
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
-  static fs::path Markers() { return *dir_ / "posed.csv"; }
-  static fs::path* dir_;
+  static fs::path Markers() { return Fixture().FixtureDir() / "posed.csv"; }
 };
-fs::path* ViaPointCliTest::dir_ = nullptr;
 
 TEST_F(ViaPointCliTest, EncodeThenInfoReportTheSameBits) {
   const fs::path vpt = Dir() / "info.vpt";

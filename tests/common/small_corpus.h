@@ -1,12 +1,16 @@
-// A small simulated corpus of the built-in face, made once per test suite: the fixture the
-// codex-training, say and face-acoustics suites share (each with its own sentences and seed).
-// Header-only; needs the synth library (link synth with viaface_test_common).
+// A small simulated corpus of the built-in face, made once per ctest run (a test fixture,
+// test_fixture.h): what the codex-training, say and face-acoustics suites share (each with its
+// own sentences and seed). Header-only; needs the synth library (link synth with viaface_test_common).
 #pragma once
 
 #include <filesystem>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "scratch_folder.h"
+#include "suite_fixture.h"
+#include "test_fixture.h"
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/face/builtin_head.h"
 #include "viaface/face/face_model.h"
@@ -29,22 +33,43 @@ inline synth::SimulationOptions SmallCorpusOptions(unsigned long long seed) {
   return options;
 }
 
-/// The built-in face speaking `script` into ScratchDir(name)/corpus; the scratch folder is
-/// removed with the object. A suite holds one from SetUpTestSuite to TearDownTestSuite.
+/// What a simulated corpus is made from, as the text of a fixture recipe (the options beyond the
+/// seed are code, and so in the test executable's stamp).
+inline std::string SimulationRecipe(const synth::SimulationScript& script, const synth::SimulationOptions& options) {
+  std::string recipe = "simulated corpus, seed " + std::to_string(options.seed) + "\n";
+  for (const auto& s : script.sentences) recipe += s.id + "\t" + s.language + "\t" + s.text + "\n";
+  return recipe;
+}
+
+/// The built-in face speaking `script`: the fixture `name` (its folder holds the corpus in
+/// "corpus" and whatever `also(folder)` adds beside it, made once with it), plus a scratch folder
+/// of this process for what a test writes. A suite holds one (SmallCorpusSuite); a MakeFixtures
+/// test makes one to have the fixture ready before the suite starts.
 class SmallCorpus {
  public:
-  SmallCorpus(const std::string& name, const synth::SimulationScript& script, const synth::SimulationOptions& options)
-      : dir_(name) {
-    synth::SimulateCorpus(BuiltinFace(), script, CorpusDir(), options);
-  }
+  SmallCorpus(const std::string& name, const synth::SimulationScript& script, const synth::SimulationOptions& options,
+              const std::function<void(const std::filesystem::path& folder)>& also = {})
+      : fixture_(EnsureFixture(name, SimulationRecipe(script, options),
+                               [&](const std::filesystem::path& folder) {
+                                 synth::SimulateCorpus(BuiltinFace(), script, folder / "corpus", options);
+                                 if (also) also(folder);
+                               })),
+        scratch_(name) {}
 
-  /// The scratch folder (the corpus is its "corpus" subfolder; suites may put more beside it).
-  const std::filesystem::path& Dir() const { return dir_.path(); }
-  std::filesystem::path CorpusDir() const { return dir_ / "corpus"; }
+  /// The fixture's folder: read it, never write into it (other tests read it meanwhile).
+  const std::filesystem::path& FixtureDir() const { return fixture_; }
+  std::filesystem::path CorpusDir() const { return fixture_ / "corpus"; }
   corpus::Corpus Load() const { return corpus::LoadCorpus(CorpusDir()); }
+  /// This process's scratch folder (removed with the object), for what a test writes.
+  const std::filesystem::path& Dir() const { return scratch_.path(); }
 
  private:
-  ScratchFolder dir_;
+  std::filesystem::path fixture_;
+  ScratchFolder scratch_;
 };
+
+/// A suite over the SmallCorpus that kMake makes.
+template <std::unique_ptr<SmallCorpus> (*kMake)()>
+using SmallCorpusSuite = SuiteWithFixture<SmallCorpus, kMake>;
 
 }  // namespace viaface::testing

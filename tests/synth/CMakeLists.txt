@@ -1,2 +1,3 @@
 viaface_test_executable(synth synth)
-viaface_discover_tests(synth_test synth unit)
+viaface_discover_tests(synth_test synth unit
+                       FIXTURE_SUITES CodexTrainingTest SayTest FaceAcousticsTest FaceAcousticsPlantedTest)

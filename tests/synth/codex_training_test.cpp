@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <set>
 
 #include "small_corpus.h"
@@ -30,15 +31,19 @@ SimulationScript Script() {
 
 constexpr unsigned long long kSeed = 11;
 
-// One small simulated corpus for the whole suite (four sentences, about 10 s).
-class CodexTrainingTest : public ::testing::Test {
+// One small simulated corpus for the whole suite (four sentences, about 10 s), a fixture.
+std::unique_ptr<testing::SmallCorpus> NewCorpus() {
+  return std::make_unique<testing::SmallCorpus>("codex-training", Script(), testing::SmallCorpusOptions(kSeed));
+}
+
+TEST(MakeFixtures, CodexTrainingCorpus) {
+  const auto made = NewCorpus();
+  EXPECT_EQ(made->Load().utterance_count(), 4);
+}
+
+class CodexTrainingTest : public testing::SmallCorpusSuite<NewCorpus> {
  protected:
-  static void SetUpTestSuite() {
-    corpus_ = new testing::SmallCorpus("codex-training", Script(), testing::SmallCorpusOptions(kSeed));
-  }
-  static void TearDownTestSuite() { delete corpus_; }
-  static fs::path Dir() { return corpus_->Dir(); }
-  static corpus::Corpus Corpus() { return corpus_->Load(); }
+  static corpus::Corpus Corpus() { return Fixture().Load(); }
   static CodexTrainingOptions Options() {
     CodexTrainingOptions options = DefaultCodexTrainingOptions(Model());
     options.build.threads = 2;
@@ -51,9 +56,7 @@ class CodexTrainingTest : public ::testing::Test {
       out.push_back(corpus::ReadLabels(*corpus.LabelsPath(i)).Find(corpus::kPhoneTierName)->labels);
     return out;
   }
-  static testing::SmallCorpus* corpus_;
 };
-testing::SmallCorpus* CodexTrainingTest::corpus_ = nullptr;
 
 TEST_F(CodexTrainingTest, TrainingUtteranceHoldsTheModelsCoefficientsAndThePhoneTier) {
   const auto corpus = Corpus();
@@ -191,7 +194,7 @@ TEST_F(CodexTrainingTest, AStillHeadGivesNoHeadMotion) {
 TEST_F(CodexTrainingTest, UtterancesWithoutPhoneLabelsAreSkippedWithANote) {
   const fs::path copy = Dir() / "no-labels";
   fs::remove_all(copy);
-  fs::copy(Dir() / "corpus", copy, fs::copy_options::recursive);
+  fs::copy(Fixture().CorpusDir(), copy, fs::copy_options::recursive);
   auto manifest = corpus::ReadCorpusManifest(copy / corpus::kCorpusManifestName);
   manifest.utterances[2].files.labels.clear();
   corpus::WriteCorpusManifest(copy, manifest);

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <nlohmann/json.hpp>
 
@@ -36,17 +37,36 @@ SimulationScript Script() {
 }
 
 // One small simulated corpus for the suite (eight sentences, about 20 s), with frequent marker
-// dropouts so that gaps are certain.
-class FaceAcousticsTest : public ::testing::Test {
+// dropouts so that gaps are certain; a fixture.
+std::unique_ptr<testing::SmallCorpus> NewCorpus() {
+  SimulationOptions options = testing::SmallCorpusOptions(5);
+  options.dropouts_per_minute = 30;
+  return std::make_unique<testing::SmallCorpus>("face-acoustics", Script(), options);
+}
+
+// The clean corpora of the planted-answer suite (below): FOLDER/corpus with rigid head motion,
+// FOLDER/still the same without; no noise, no dropouts.
+std::unique_ptr<testing::SmallCorpus> NewPlantedCorpora() {
+  SimulationOptions options = testing::SmallCorpusOptions(7);
+  options.noise_mm = 0;
+  options.dropouts_per_minute = 0;
+  SimulationOptions still = options;
+  still.head_rotation_deg = 0;
+  still.head_translation_mm = 0;
+  return std::make_unique<testing::SmallCorpus>("face-acoustics-planted", Script(), options, [still](const fs::path& folder) {
+    SimulateCorpus(Model(), Script(), folder / "still", still);
+  });
+}
+
+TEST(MakeFixtures, FaceAcousticsCorpora) {
+  const auto made = NewCorpus(), planted = NewPlantedCorpora();
+  EXPECT_EQ(made->Load().utterance_count(), 8);
+  EXPECT_EQ(corpus::LoadCorpus(planted->FixtureDir() / "still").utterance_count(), 8);
+}
+
+class FaceAcousticsTest : public testing::SmallCorpusSuite<NewCorpus> {
  protected:
-  static void SetUpTestSuite() {
-    SimulationOptions options = testing::SmallCorpusOptions(5);
-    options.dropouts_per_minute = 30;
-    corpus_ = new testing::SmallCorpus("face-acoustics", Script(), options);
-  }
-  static void TearDownTestSuite() { delete corpus_; }
-  static fs::path Dir() { return corpus_->Dir(); }
-  static corpus::Corpus Corpus() { return corpus_->Load(); }
+  static corpus::Corpus Corpus() { return Fixture().Load(); }
   static FaceAcousticCorpusOptions Options() {
     FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
     options.max_utterances = 0;
@@ -58,14 +78,12 @@ class FaceAcousticsTest : public ::testing::Test {
   static corpus::Corpus CorpusWithAudio(const std::string& name, const corpus::Audio& audio) {
     const fs::path copy = Dir() / name;
     fs::remove_all(copy);
-    fs::copy(corpus_->CorpusDir(), copy, fs::copy_options::recursive);
+    fs::copy(Fixture().CorpusDir(), copy, fs::copy_options::recursive);
     const corpus::Corpus c = corpus::LoadCorpus(copy);
     corpus::WriteWav(*c.AudioPath(0), audio);
     return c;
   }
-  static testing::SmallCorpus* corpus_;
 };
-testing::SmallCorpus* FaceAcousticsTest::corpus_ = nullptr;
 
 TEST_F(FaceAcousticsTest, UtteranceInputsAndOutputsAreFrameAligned) {
   const auto corpus = Corpus();
@@ -138,25 +156,12 @@ TEST_F(FaceAcousticsTest, TrainEvalRoundTripExplainsLogRms) {
 // log amplitude = −3 + 0.1 · lip opening (mm, LIP_UPPER–LIP_LOWER distance, which rigid head
 // motion leaves unchanged), the opening interpolated between marker samples at their times
 // start_time_s + f / rate. Analysis frame f must then measure the amplitude of marker sample f.
-class FaceAcousticsPlantedTest : public ::testing::Test {
+class FaceAcousticsPlantedTest : public testing::SmallCorpusSuite<NewPlantedCorpora> {
  protected:
-  static void SetUpTestSuite() {
-    dir_ = new fs::path(testing::ScratchDir("face-acoustics-planted"));
-    SimulationOptions options;
-    options.seed = 7;
-    options.write_csv = false;
-    options.noise_mm = 0;
-    options.dropouts_per_minute = 0;
-    SimulateCorpus(Model(), Script(), Dir() / "head", options);
-    options.head_rotation_deg = 0;
-    options.head_translation_mm = 0;
-    SimulateCorpus(Model(), Script(), Dir() / "still", options);
+  // "head" (with rigid head motion) or "still".
+  static fs::path Source(const std::string& name) {
+    return name == "head" ? Fixture().CorpusDir() : Fixture().FixtureDir() / name;
   }
-  static void TearDownTestSuite() {
-    fs::remove_all(*dir_);
-    delete dir_;
-  }
-  static fs::path Dir() { return *dir_; }
 
   // A copy of corpus `from` whose marker tracks start at start_time_s and whose audio is the
   // planted function of the lip opening, sampled `shift_frames` marker frames late (0: aligned).
@@ -164,7 +169,7 @@ class FaceAcousticsPlantedTest : public ::testing::Test {
                                 double shift_frames = 0) {
     const fs::path copy = Dir() / name;
     fs::remove_all(copy);
-    fs::copy(Dir() / from, copy, fs::copy_options::recursive);
+    fs::copy(Source(from), copy, fs::copy_options::recursive);
     const corpus::Corpus c = corpus::LoadCorpus(copy);
     for (int i = 0; i < c.utterance_count(); ++i) {
       corpus::MarkerTrack track = *c.LoadUtterance(i).markers;
@@ -204,9 +209,7 @@ class FaceAcousticsPlantedTest : public ::testing::Test {
     const auto& names = result.heldout.names;
     return result.heldout.percent(std::find(names.begin(), names.end(), "log_rms") - names.begin());
   }
-  static fs::path* dir_;
 };
-fs::path* FaceAcousticsPlantedTest::dir_ = nullptr;
 
 TEST_F(FaceAcousticsPlantedTest, LogRmsOfLipOpeningIsRecoveredWhateverTheStartTime) {
   // Without context only an aligned frame can see the amplitude's cause. The lip opening is a
@@ -232,7 +235,7 @@ TEST_F(FaceAcousticsPlantedTest, HeadMotionIsRemovedFromTheInputs) {
   // either): after registration into the face model's frame the inputs agree (measured: to
   // rounding). Registered by role to each track's first frame instead (the default options' list
   // of markers did that before), the error was 0.6–2.3 mm RMS, as large as the motion itself.
-  const corpus::Corpus head = corpus::LoadCorpus(Dir() / "head"), still = corpus::LoadCorpus(Dir() / "still");
+  const corpus::Corpus head = corpus::LoadCorpus(Source("head")), still = corpus::LoadCorpus(Source("still"));
   const FaceAcousticCorpusOptions options = DefaultFaceAcousticOptions(Model());
   for (int i = 0; i < head.utterance_count(); ++i) {
     const auto a = LoadFaceAcousticUtterance(head, i, options), b = LoadFaceAcousticUtterance(still, i, options);

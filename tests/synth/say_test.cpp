@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <set>
 #include <sstream>
 
@@ -41,26 +42,29 @@ SimulationScript Script() {
            {"en_f", "en", "Who would push the wool hook with a thin thumb?"}}};
 }
 
-// One small simulated corpus and its codex for the whole suite (six sentences, about 15 s).
-class SayTest : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    corpus_ = new testing::SmallCorpus("say", Script(), testing::SmallCorpusOptions(5));
+// One small simulated corpus and its codex (FOLDER/say.codex) for the whole suite (six
+// sentences, about 15 s), a fixture.
+std::unique_ptr<testing::SmallCorpus> NewCorpus() {
+  return std::make_unique<testing::SmallCorpus>("say", Script(), testing::SmallCorpusOptions(5), [](const fs::path& folder) {
     CodexTrainingOptions training = DefaultCodexTrainingOptions(Model());
     training.build.threads = 2;
-    codex_ = new codex::Codex(BuildCodexFromCorpus(corpus_->Load(), training));
+    codex::WriteCodexFile(folder / "say.codex", BuildCodexFromCorpus(corpus::LoadCorpus(folder / "corpus"), training));
+  });
+}
+
+TEST(MakeFixtures, SayCorpusAndCodex) {
+  const auto made = NewCorpus();
+  EXPECT_EQ(made->Load().utterance_count(), 6);
+  EXPECT_GT(codex::ReadCodexFile(made->FixtureDir() / "say.codex").tokens().size(), 100u);
+}
+
+class SayTest : public testing::SmallCorpusSuite<NewCorpus> {
+ protected:
+  static const codex::Codex& Codex() {
+    static const codex::Codex codex = codex::ReadCodexFile(Fixture().FixtureDir() / "say.codex");
+    return codex;
   }
-  static void TearDownTestSuite() {
-    delete corpus_;
-    delete codex_;
-  }
-  static const codex::Codex& Codex() { return *codex_; }
-  static fs::path Dir() { return corpus_->Dir(); }
-  static testing::SmallCorpus* corpus_;
-  static codex::Codex* codex_;
 };
-testing::SmallCorpus* SayTest::corpus_ = nullptr;
-codex::Codex* SayTest::codex_ = nullptr;
 
 // Phones with durations (s), laid end to end from `start`.
 std::vector<codex::TargetPhone> Timed(const std::vector<std::pair<std::string, double>>& phones, double start = 0) {
