@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -281,16 +282,21 @@ void RunIntelligibility(const IntelligibilityArgs& args, const GlobalOptions& gl
   }
   const std::optional<face::FaceModel> face = LoadFace(args.face);
   if (!face) throw UsageError("intelligibility needs a face model (--face): the face motion is retargeted onto it");
-  StageProgress stages{global.quiet, {}};
-  auto stage_progress = [&stages](const std::string& s, int d, int t) { stages(s, d, t); };
   std::filesystem::path model_path = args.model;
-  if (args.model == "default") model_path = synth::EnsureDefaultAcousticModel(*face, "en", stage_progress).path;
+  if (args.model == "default") {
+    FirstUseProgress progress("en acoustic model", global.quiet);
+    const synth::DefaultAcousticModel made = synth::EnsureDefaultAcousticModel(*face, "en", std::ref(progress));
+    progress.Report(made.corpus_generated, made.generated);
+    model_path = made.path;
+  }
   const acoustics::FaceAcousticModel model = acoustics::FaceAcousticModel::Load(model_path);
   const synth::FaceAcousticCorpusOptions options = synth::CorpusOptionsOfModel(model, &*face);
   // The face motion `say --audio face` makes: the default English codex (the built-in face's,
   // as say uses whatever face it renders), flite's phones mapped onto the codex's phones.
   const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
-  const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, "en", stage_progress);
+  FirstUseProgress codex_progress("en codex", global.quiet);
+  const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, "en", std::ref(codex_progress));
+  codex_progress.Report(made.corpus_generated, made.generated);
   const codex::Codex codex = codex::ReadCodexFile(made.path);
   const synth::PhoneMapping mapping = synth::CheckPhoneMapping(codex, made.path.string(), frontend::Language::kEnglish);
   if (!args.keep.empty()) std::filesystem::create_directories(args.keep);

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -61,18 +62,9 @@ std::function<void(int, int)> LockedProgress(Progress& progress) {
 
 std::filesystem::path DefaultCodexPath(const std::string& face, const std::string& language, bool quiet) {
   const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(face, {}));
-  Progress corpus_progress("default corpus", quiet), codex_progress("default codex " + language, quiet);
-  std::mutex lock;
-  const auto start = std::chrono::steady_clock::now();
-  const auto result = synth::EnsureDefaultCodex(model, language, [&](const std::string& stage, int done, int total) {
-    std::lock_guard<std::mutex> guard(lock);
-    (stage == "corpus" ? corpus_progress : codex_progress).Update(done, total);
-  });
-  codex_progress.Done();
-  if (result.generated && !quiet)
-    std::fprintf(stderr, "viaface: built the default %s codex in %.1f s: %s\n", language.c_str(),
-                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
-                 result.path.c_str());
+  FirstUseProgress progress(language + " codex", quiet);
+  const auto result = synth::EnsureDefaultCodex(model, language, std::ref(progress));
+  progress.Report(result.corpus_generated, result.generated);
   return result.path;
 }
 

@@ -66,28 +66,6 @@ synth::SayAlso SideFiles(const std::vector<std::string>& also, const std::filesy
   return files;
 }
 
-// The progress of making a default (codex, acoustic model) on first use: a line naming each
-// stage as it starts, and a bar within it.
-class FirstUseProgress {
- public:
-  FirstUseProgress(std::string what, bool quiet) : what_(std::move(what)), quiet_(quiet), bar_(what_, quiet) {}
-  void operator()(const std::string& stage, int done, int total) {
-    if (stage != shown_ && !quiet_ && ::isatty(STDERR_FILENO)) {
-      bar_.Done();
-      std::fprintf(stderr, "viaface: default %s: %s\n", what_.c_str(), stage.c_str());
-      shown_ = stage;
-    }
-    bar_.Update(done, total);
-  }
-  void Done() { bar_.Done(); }
-
- private:
-  std::string what_;
-  bool quiet_;
-  Progress bar_;
-  std::string shown_;
-};
-
 // The codex to synthesise from: a file, or the default codex of the language. The default codex
 // is the built-in face's (made once from the built-in corpus, ~1 min, then cached); other faces
 // are driven by retargeting its markers, so no second corpus is simulated for them.
@@ -100,7 +78,7 @@ codex::Codex LoadCodex(const std::string& file, frontend::Language language, boo
   const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
   FirstUseProgress progress(lang + " codex", quiet);
   const synth::DefaultCodex made = synth::EnsureDefaultCodex(builtin, lang, std::ref(progress));
-  progress.Done();
+  progress.Report(made.corpus_generated, made.generated);
   *name = made.path.string();
   return codex::ReadCodexFile(made.path);
 }
@@ -117,7 +95,7 @@ acoustics::FaceAcousticModel LoadAcousticModel(const std::string& file, frontend
   const face::FaceModel builtin = face::FaceModel::Load(face::ResolveFaceModel("builtin", {}));
   FirstUseProgress progress(lang + " acoustic model", quiet);
   const synth::DefaultAcousticModel made = synth::EnsureDefaultAcousticModel(builtin, lang, std::ref(progress));
-  progress.Done();
+  progress.Report(made.corpus_generated, made.generated);
   *name = made.path.string();
   return acoustics::FaceAcousticModel::Load(made.path);
 }

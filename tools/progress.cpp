@@ -4,6 +4,8 @@
 
 #include <cstdio>
 
+#include "viaface/synth/corpus_simulation.h"
+
 namespace viaface::tools {
 
 Progress::Progress(std::string label, bool quiet)
@@ -35,6 +37,46 @@ void Progress::Update(long done, long total, const std::string& detail) {
 void Progress::Done() {
   if (drawn_) std::fputs("\n", stderr);
   drawn_ = false;
+}
+
+FirstUseProgress::FirstUseProgress(std::string what, bool quiet)
+    : what_(std::move(what)), quiet_(quiet), bar_(what_, quiet), start_(Clock::now()) {
+  corpus_ready_at_ = start_;
+}
+
+void FirstUseProgress::operator()(const std::string& stage, int done, int total) {
+  const std::lock_guard<std::mutex> guard(lock_);
+  if (stage == synth::kWaitingStage) {
+    if (quiet_) return;
+    bar_.Done();
+    std::fprintf(stderr, "viaface: waiting for another viaface process to make the default %s\n",
+                 corpus_ready_ ? what_.c_str() : "corpus");
+    return;
+  }
+  if (stage == "corpus" && done >= total && !corpus_ready_) {
+    corpus_ready_ = true;
+    corpus_ready_at_ = Clock::now();
+  }
+  if (stage != shown_ && !quiet_ && ::isatty(STDERR_FILENO)) {
+    bar_.Done();
+    std::fprintf(stderr, "viaface: default %s: %s\n", what_.c_str(), stage.c_str());
+    shown_ = stage;
+  }
+  bar_.Update(done, total);
+}
+
+void FirstUseProgress::Report(bool corpus_made, bool made) {
+  const std::lock_guard<std::mutex> guard(lock_);
+  bar_.Done();
+  if (quiet_) return;
+  const auto seconds = [](Clock::time_point from, Clock::time_point to) {
+    return std::chrono::duration<double>(to - from).count();
+  };
+  if (corpus_made)
+    std::fprintf(stderr, "viaface: made the default corpus (first use, %.0f s)\n", seconds(start_, corpus_ready_at_));
+  if (made)
+    std::fprintf(stderr, "viaface: made the default %s (first use, %.0f s)\n", what_.c_str(),
+                 seconds(corpus_ready_at_, Clock::now()));
 }
 
 }  // namespace viaface::tools
