@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "error_of.h"
 #include "file_contents.h"
 #include "scratch_folder.h"
 #include "viaface/base/error.h"
@@ -15,16 +16,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// The InputError a call throws, or "no error".
-template <class F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using testing::ErrorOf;
 
 TEST(AtomicOutputFolder, TemporaryIsAnEmptyHiddenSiblingAndCommitRenamesIt) {
   const testing::ScratchFolder dir("atomic-folder");

@@ -22,18 +22,17 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
-using viaface::testing::RunViafaceOrThrow;
 
 // A small simulated English corpus (five sentences, seed 3), a fixture.
 std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
   return std::make_unique<viaface::testing::CliFixture>("acoustics-cli", [](const fs::path& folder) {
-    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                               "Please bring me my blue umbrella.\n"
-                                               "A big map of the world hung by the window.\n"
-                                               "She sells fresh fish on Sunday mornings.\n"
-                                               "My mother made a lemon pie for the party.\n";
-    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
-                      Quote(folder / "sim-en") + " --seed 3");
+    viaface::testing::SimulateEnglishScript(folder,
+                                            "The birch canoe slid on the smooth planks.\n"
+                                            "Please bring me my blue umbrella.\n"
+                                            "A big map of the world hung by the window.\n"
+                                            "She sells fresh fish on Sunday mornings.\n"
+                                            "My mother made a lemon pie for the party.\n",
+                                            3);
   });
 }
 

@@ -4,13 +4,13 @@
 #pragma once
 
 #include <filesystem>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
 
 #include "run_viaface.h"
-#include "scratch_folder.h"
 #include "suite_fixture.h"
 #include "test_fixture.h"
 
@@ -26,20 +26,25 @@ inline std::string RunViafaceOrThrow(const std::string& args) {
 
 /// The fixture `name`, filled by `make(folder)` when missing (keyed also by the viaface binary's
 /// stamp, as it is viaface that makes it), and this process's scratch folder.
-class CliFixture {
+class CliFixture : public FixtureWithScratch {
  public:
   CliFixture(const std::string& name, const std::function<void(const std::filesystem::path& folder)>& make)
-      : fixture_(EnsureFixture(name, "viaface " + FileStamp(VIAFACE_BINARY), make)), scratch_(name) {}
-
-  /// The fixture's folder: read it, never write into it (other tests read it meanwhile).
-  const std::filesystem::path& FixtureDir() const { return fixture_; }
-  /// This process's scratch folder (removed with the object), for what a test writes.
-  const std::filesystem::path& Dir() const { return scratch_.path(); }
-
- private:
-  std::filesystem::path fixture_;
-  ScratchFolder scratch_;
+      : FixtureWithScratch(EnsureFixture(name, "viaface " + FileStamp(VIAFACE_BINARY), make), name) {}
 };
+
+/// The script of the corpus and codex CLI suites' corpora.
+inline constexpr const char* kThreeEnglishSentences =
+    "The birch canoe slid on the smooth planks.\n"
+    "Please bring me my blue umbrella.\n"
+    "A big map of the world hung by the window.\n";
+
+/// In fixture `folder`: `sentences` (one a line) as FOLDER/script_en.txt and the corpus
+/// `viaface corpus simulate` makes of them with `seed` as FOLDER/sim-en.
+inline void SimulateEnglishScript(const std::filesystem::path& folder, const std::string& sentences, int seed) {
+  std::ofstream(folder / "script_en.txt") << sentences;
+  RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
+                    Quote(folder / "sim-en") + " --seed " + std::to_string(seed));
+}
 
 /// A suite over the CliFixture that kMake makes.
 template <std::unique_ptr<CliFixture> (*kMake)()>

@@ -44,11 +44,7 @@ int Lines(const std::string& text) {
 // printed: a fixture.
 std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
   return std::make_unique<viaface::testing::CliFixture>("codex-cli", [](const fs::path& folder) {
-    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                               "Please bring me my blue umbrella.\n"
-                                               "A big map of the world hung by the window.\n";
-    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
-                      Quote(folder / "sim-en") + " --seed 7");
+    viaface::testing::SimulateEnglishScript(folder, viaface::testing::kThreeEnglishSentences, 7);
     std::ofstream(folder / "build-output.txt")
         << RunViafaceOrThrow("codex build " + Quote(folder / "sim-en") + " -o " + Quote(folder / "sim-en.codex"));
   });

@@ -18,7 +18,6 @@ namespace {
 
 using viaface::testing::Quote;
 using viaface::testing::RunViaface;
-using viaface::testing::RunViafaceOrThrow;
 
 std::string Contents(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);
@@ -30,13 +29,9 @@ std::string Contents(const fs::path& p) {
 // The scripts and a small simulated English corpus (three sentences, seed 7), a fixture.
 std::unique_ptr<viaface::testing::CliFixture> NewFixture() {
   return std::make_unique<viaface::testing::CliFixture>("corpus-cli", [](const fs::path& folder) {
-    std::ofstream(folder / "script_en.txt") << "The birch canoe slid on the smooth planks.\n"
-                                               "Please bring me my blue umbrella.\n"
-                                               "A big map of the world hung by the window.\n";
+    viaface::testing::SimulateEnglishScript(folder, viaface::testing::kThreeEnglishSentences, 7);
     std::ofstream(folder / "script_ja.txt") << "mukashi mukashi aru tokoro ni\n"
                                                "ojiisan to obaasan ga sunde imashita\n";
-    RunViafaceOrThrow("corpus simulate --face builtin --script " + Quote(folder / "script_en.txt") + " --out " +
-                      Quote(folder / "sim-en") + " --seed 7");
   });
 }
 

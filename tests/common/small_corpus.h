@@ -8,7 +8,6 @@
 #include <memory>
 #include <string>
 
-#include "scratch_folder.h"
 #include "suite_fixture.h"
 #include "test_fixture.h"
 #include "viaface/corpus/corpus_manifest.h"
@@ -45,27 +44,19 @@ inline std::string SimulationRecipe(const synth::SimulationScript& script, const
 /// "corpus" and whatever `also(folder)` adds beside it, made once with it), plus a scratch folder
 /// of this process for what a test writes. A suite holds one (SmallCorpusSuite); a MakeFixtures
 /// test makes one to have the fixture ready before the suite starts.
-class SmallCorpus {
+class SmallCorpus : public FixtureWithScratch {
  public:
   SmallCorpus(const std::string& name, const synth::SimulationScript& script, const synth::SimulationOptions& options,
               const std::function<void(const std::filesystem::path& folder)>& also = {})
-      : fixture_(EnsureFixture(name, SimulationRecipe(script, options),
-                               [&](const std::filesystem::path& folder) {
-                                 synth::SimulateCorpus(BuiltinFace(), script, folder / "corpus", options);
-                                 if (also) also(folder);
-                               })),
-        scratch_(name) {}
+      : FixtureWithScratch(EnsureFixture(name, SimulationRecipe(script, options),
+                                         [&](const std::filesystem::path& folder) {
+                                           synth::SimulateCorpus(BuiltinFace(), script, folder / "corpus", options);
+                                           if (also) also(folder);
+                                         }),
+                           name) {}
 
-  /// The fixture's folder: read it, never write into it (other tests read it meanwhile).
-  const std::filesystem::path& FixtureDir() const { return fixture_; }
-  std::filesystem::path CorpusDir() const { return fixture_ / "corpus"; }
+  std::filesystem::path CorpusDir() const { return FixtureDir() / "corpus"; }
   corpus::Corpus Load() const { return corpus::LoadCorpus(CorpusDir()); }
-  /// This process's scratch folder (removed with the object), for what a test writes.
-  const std::filesystem::path& Dir() const { return scratch_.path(); }
-
- private:
-  std::filesystem::path fixture_;
-  ScratchFolder scratch_;
 };
 
 /// A suite over the SmallCorpus that kMake makes.

@@ -14,7 +14,9 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <utility>
 
+#include "scratch_folder.h"
 #include "viaface/base/cached_artefact.h"
 
 namespace viaface::testing {
@@ -45,5 +47,20 @@ inline std::filesystem::path EnsureFixture(const std::string& name, const std::s
   options.shape = base::ArtefactShape::kFolder;
   return base::EnsureCachedArtefact(FixturesDir() / (name + "-" + key), make, options).path;
 }
+
+/// A fixture's folder, which tests read (never write: others read it at the same time), and a
+/// scratch folder of this process, removed with the object, for what a test writes.
+class FixtureWithScratch {
+ public:
+  FixtureWithScratch(std::filesystem::path fixture, const std::string& scratch_name)
+      : fixture_(std::move(fixture)), scratch_(scratch_name) {}
+
+  const std::filesystem::path& FixtureDir() const { return fixture_; }
+  const std::filesystem::path& Dir() const { return scratch_.path(); }
+
+ private:
+  std::filesystem::path fixture_;
+  ScratchFolder scratch_;
+};
 
 }  // namespace viaface::testing

@@ -14,9 +14,8 @@
 namespace viaface::corpus {
 namespace {
 
-namespace fs = std::filesystem;
-
 using viaface::testing::FileContents;
+namespace fs = std::filesystem;
 
 // 1.3 s of a gliding tone at 16 kHz: longer than the writer's 16 384-sample block.
 Audio Glide() {

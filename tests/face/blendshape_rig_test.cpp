@@ -6,8 +6,8 @@
 #include <chrono>
 #include <cstdio>
 #include <fstream>
-#include <functional>
 
+#include "error_of.h"
 #include "test_assets.h"
 #include "viaface/base/error.h"
 #include "viaface/base/project_data.h"
@@ -20,14 +20,7 @@ namespace {
 
 void WriteText(const std::filesystem::path& path, const std::string& text) { std::ofstream(path) << text; }
 
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using testing::ErrorOf;
 
 // Position of a marker in posture k of a source (barycentric over its triangle).
 Eigen::Vector3d MarkerIn(const face::FaceModelSource& source, const std::string& name, int k) {

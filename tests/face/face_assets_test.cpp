@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 
+#include "error_of.h"
 #include "scoped_env.h"
 #include "test_assets.h"
 #include "viaface/base/checksum.h"
@@ -21,16 +22,8 @@
 namespace viaface::face {
 namespace {
 
+using testing::ErrorOf;
 using testing::ScopedEnv;
-
-std::string ErrorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
 
 TEST(FaceAssets, AssetsFolderIsOptionThenEnvironmentThenXdgDataHome) {
   ScopedEnv assets("VIAFACE_ASSETS", "/from/env");
