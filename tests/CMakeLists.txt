@@ -7,8 +7,8 @@
 #   unit      everything else.
 # Heavy fixtures (simulated corpora, codexes, models) are made once per ctest run, not once per
 # test: `fixtures.clear` empties ${VIAFACE_TEST_FIXTURES}, then `PREFIX.fixtures` (the
-# MakeFixtures.* tests of an executable, FIXTURES_SETUP) writes them there, and the suites named
-# in FIXTURE_SUITES (FIXTURES_REQUIRED) start after it. tests/common/test_fixture.h.
+# MakeFixtures.* tests of an executable, FIXTURES_SETUP) writes them there, and the executable's
+# other tests (FIXTURES_REQUIRED) start after it. tests/common/test_fixture.h.
 add_library(viaface_test_common INTERFACE)
 target_include_directories(viaface_test_common INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/common)
 
@@ -30,49 +30,31 @@ function(viaface_test_executable name library)
   target_link_libraries(${name}_test PRIVATE ${library} ${ARGN} viaface_test_common GTest::gtest_main)
 endfunction()
 
-# viaface_discover_tests(TARGET PREFIX LABEL [TIMEOUT s] [FIXTURE_SUITES suite...]): the tests of
-# TARGET, those of *DataTest suites labelled `data`, the others LABEL. With FIXTURE_SUITES, the
-# test PREFIX.fixtures runs TARGET's MakeFixtures.* tests once, and those suites wait for it.
+# viaface_discover_tests(TARGET PREFIX LABEL [TIMEOUT s] [WITH_FIXTURES]): the tests of TARGET,
+# those of *DataTest suites labelled `data`, the others LABEL. WITH_FIXTURES: the test
+# PREFIX.fixtures runs TARGET's MakeFixtures.* tests once per ctest run (after fixtures.clear),
+# and every other test of TARGET starts after it — a rule, so no list of suites to keep in step.
 function(viaface_discover_tests target prefix label)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "FIXTURE_SUITES" ${ARGN})
+  cmake_parse_arguments(ARG "WITH_FIXTURES" "TIMEOUT" "" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  # ENVIRONMENT last and with one value (see above); TIMEOUT before it.
-  set(common TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "VIAFACE_CACHE=${VIAFACE_TEST_CACHE}")
-  set(apart "MakeFixtures.*")  # the tests discovered on their own below
-  set(readers_unit "")
-  set(readers_data "")
-  foreach(suite IN LISTS ARG_FIXTURE_SUITES)
-    string(APPEND apart ":${suite}.*")
-    if(suite MATCHES "DataTest$")
-      list(APPEND readers_data "${suite}.*")
-    else()
-      list(APPEND readers_unit "${suite}.*")
-    endif()
-  endforeach()
-  gtest_discover_tests(${target} TEST_PREFIX "${prefix}." TEST_FILTER "-*DataTest.*:${apart}"
-                       PROPERTIES LABELS "${label}" ${common} DISCOVERY_TIMEOUT 60)
-  gtest_discover_tests(${target} TEST_PREFIX "${prefix}." TEST_FILTER "*DataTest.*-${apart}"
-                       PROPERTIES LABELS "data" ${common} DISCOVERY_TIMEOUT 60)
-  if(NOT ARG_FIXTURE_SUITES)
-    return()
+  set(common TIMEOUT ${ARG_TIMEOUT})
+  set(not_fixtures "")
+  if(ARG_WITH_FIXTURES)
+    add_test(NAME ${prefix}.fixtures COMMAND ${target} --gtest_filter=MakeFixtures.*)
+    set_tests_properties(${prefix}.fixtures PROPERTIES LABELS fixtures FIXTURES_REQUIRED fixtures_cleared
+                         FIXTURES_SETUP ${prefix}_fixtures TIMEOUT ${ARG_TIMEOUT}
+                         ENVIRONMENT "VIAFACE_CACHE=${VIAFACE_TEST_CACHE}")
+    list(APPEND common FIXTURES_REQUIRED ${prefix}_fixtures)
+    set(not_fixtures ":MakeFixtures.*")
   endif()
-  add_test(NAME ${prefix}.fixtures COMMAND ${target} --gtest_filter=MakeFixtures.*)
-  set_tests_properties(${prefix}.fixtures PROPERTIES LABELS fixtures FIXTURES_REQUIRED fixtures_cleared
-                       FIXTURES_SETUP ${prefix}_fixtures ${common})
-  foreach(kind unit data)
-    if(readers_${kind})
-      list(JOIN readers_${kind} ":" filter)
-      set(kind_label "${label}")
-      if(kind STREQUAL "data")
-        set(kind_label "data")
-      endif()
-      gtest_discover_tests(${target} TEST_PREFIX "${prefix}." TEST_FILTER "${filter}"
-                           PROPERTIES LABELS "${kind_label}" FIXTURES_REQUIRED ${prefix}_fixtures ${common}
-                           DISCOVERY_TIMEOUT 60)
-    endif()
-  endforeach()
+  # ENVIRONMENT last and with one value (see above).
+  list(APPEND common ENVIRONMENT "VIAFACE_CACHE=${VIAFACE_TEST_CACHE}")
+  gtest_discover_tests(${target} TEST_PREFIX "${prefix}." TEST_FILTER "-*DataTest.*${not_fixtures}"
+                       PROPERTIES LABELS "${label}" ${common} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${target} TEST_PREFIX "${prefix}." TEST_FILTER "*DataTest.*"
+                       PROPERTIES LABELS "data" ${common} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 add_subdirectory(base)

@@ -4,8 +4,5 @@ add_executable(cli_test ${CLI_TEST_SOURCES})
 target_link_libraries(cli_test PRIVATE synth viaface_test_common GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(cli_test PRIVATE VIAFACE_BINARY="$<TARGET_FILE:viaface>")
 add_dependencies(cli_test viaface)
-# Every suite with inputs made once per run (cli_fixture.h), and those that use the defaults in the
-# test cache, wait for cli.fixtures.
-viaface_discover_tests(cli_test cli cli TIMEOUT 600
-                       FIXTURE_SUITES AcousticsCliTest AnimateAudioCliTest CliTest CliDataTest Cases/AnimateBadInputTest
-                                      CodexCliTest CorpusCliTest SayCliTest SayDefaultCodexCliTest ViaPointCliTest)
+# The inputs made once per run (cli_fixture.h) and the defaults in the test cache: cli.fixtures.
+viaface_discover_tests(cli_test cli cli TIMEOUT 600 WITH_FIXTURES)

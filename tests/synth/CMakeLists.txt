@@ -1,3 +1,2 @@
 viaface_test_executable(synth synth)
-viaface_discover_tests(synth_test synth unit
-                       FIXTURE_SUITES CodexTrainingTest SayTest FaceAcousticsTest FaceAcousticsPlantedTest)
+viaface_discover_tests(synth_test synth unit WITH_FIXTURES)
