@@ -118,8 +118,10 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::filesystem::path model_path = args.acoustic_model;
     if (model_path.empty()) {
       // The default English model of this very face (trained and cached on first use).
-      StageProgress stages{global.quiet, {}};
-      model_path = synth::EnsureDefaultAcousticModel(model, "en", std::ref(stages)).path;
+      FirstUseProgress progress("en acoustic model of this face", global.quiet);
+      const synth::DefaultAcousticModel made = synth::EnsureDefaultAcousticModel(model, "en", std::ref(progress));
+      progress.Report(made.corpus_generated, made.generated);
+      model_path = made.path;
     }
     acoustic_model_name = model_path.string();
     const acoustics::FaceAcousticModel acoustic_model = acoustics::FaceAcousticModel::Load(model_path);

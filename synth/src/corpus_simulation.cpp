@@ -20,6 +20,7 @@
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
 #include "viaface/base/project_data.h"
+#include "viaface/base/utf8.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/corpus/c3d.h"
 #include "viaface/corpus/corpus_manifest.h"
@@ -224,15 +225,8 @@ SimulationScript ReadSimulationScript(const std::filesystem::path& path, const s
     if (line_number == 1 && line.rfind("\xEF\xBB\xBF", 0) == 0) line.erase(0, 3);  // UTF-8 BOM
     const size_t first = line.find_first_not_of(" \t");
     if (first == std::string::npos || line[first] == '#') continue;
-    // Validate UTF-8 (structure only).
-    for (size_t i = 0; i < line.size();) {
-      const unsigned char c = line[i];
-      const int length = c < 0x80 ? 1 : (c >> 5) == 0x6 ? 2 : (c >> 4) == 0xE ? 3 : (c >> 3) == 0x1E ? 4 : 0;
-      bool ok = length > 0 && i + length <= line.size();
-      for (int k = 1; ok && k < length; ++k) ok = (static_cast<unsigned char>(line[i + k]) & 0xC0) == 0x80;
-      if (!ok) throw InputError(path.string(), place + ", byte " + std::to_string(i + 1), "invalid UTF-8");
-      i += length;
-    }
+    if (const size_t bad = base::FindInvalidUtf8(line); bad != std::string::npos)
+      throw InputError(path.string(), place + ", byte " + std::to_string(bad + 1), "invalid UTF-8");
     ++count;
     ScriptSentence sentence;
     sentence.language = language;

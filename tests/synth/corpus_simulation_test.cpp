@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "error_of.h"
 #include "test_assets.h"
 #include "viaface/base/error.h"
 #include "viaface/corpus/c3d.h"
@@ -158,6 +159,18 @@ TEST(CorpusSimulation, RefusesAScriptThatMixesLanguages) {
   const auto dir = testing::ScratchDir("simulate-mixed");
   const SimulationScript script{{{"a", "en", "Hello there."}, {"b", "ja", "konnichiwa"}}};
   EXPECT_THROW(SimulateCorpus(Model(), script, dir), InputError);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(CorpusSimulation, RefusesAScriptWithInvalidUtf8NamingLineAndByte) {
+  const auto dir = testing::ScratchDir("simulate-utf8");
+  const auto path = dir / "script.txt";
+  // Line 2 holds an overlong encoding of '/' (C0 AF), which a structure-only check would pass.
+  std::ofstream(path, std::ios::binary) << "Hello there.\nab\xC0\xAF.\n";
+  const std::string error = testing::ErrorOf([&] { ReadSimulationScript(path, "en"); });
+  EXPECT_NE(error.find("script.txt"), std::string::npos) << error;
+  EXPECT_NE(error.find("line 2, byte 3"), std::string::npos) << error;
+  EXPECT_NE(error.find("invalid UTF-8"), std::string::npos) << error;
   std::filesystem::remove_all(dir);
 }
 
