@@ -2,6 +2,8 @@
 // names the file, the place and the cause.
 #pragma once
 
+#include <gtest/gtest.h>
+
 #include <string>
 
 #include "viaface/base/error.h"
@@ -16,6 +18,19 @@ std::string ErrorOf(F&& action) {
     return e.what();
   }
   return "no error";
+}
+
+/// The InputError an action throws, for checks of its parts (place(), cause()); fails the test
+/// when it throws none.
+template <class F>
+InputError ThrownError(F&& action) {
+  try {
+    action();
+  } catch (const InputError& error) {
+    return error;
+  }
+  ADD_FAILURE() << "no InputError";
+  return InputError("", "", "");
 }
 
 }  // namespace viaface::testing

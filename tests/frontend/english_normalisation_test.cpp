@@ -77,11 +77,11 @@ TEST(EnglishNormalisation, FliteThenReadsTheExpansions) {
 }
 
 TEST(EnglishNormalisation, RefusesKanaAndOtherScripts) {
-  const InputError kana = ErrorOf([] { frontend::NormaliseEnglishText("hello むかし"); });
+  const InputError kana = testing::ThrownError([] { frontend::NormaliseEnglishText("hello むかし"); });
   EXPECT_EQ(kana.place(), "byte 6");
   EXPECT_NE(kana.cause().find("--lang ja"), std::string::npos) << kana.what();
-  EXPECT_NE(ErrorOf([] { frontend::NormaliseEnglishText("Привет"); }).cause().find("U+041F"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { frontend::NormaliseEnglishText("a 昔"); }).cause().find("kanji"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::NormaliseEnglishText("Привет"); }).cause().find("U+041F"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::NormaliseEnglishText("a 昔"); }).cause().find("kanji"), std::string::npos);
 }
 
 }  // namespace

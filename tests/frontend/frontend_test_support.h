@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "error_of.h"
 #include "viaface/base/error.h"
 #include "viaface/frontend/speech.h"
 
@@ -34,18 +35,6 @@ inline bool HasRun(const std::vector<std::string>& phones, const std::string& ne
 
 inline int Count(const std::vector<std::string>& phones, const std::string& phone) {
   return static_cast<int>(std::count(phones.begin(), phones.end(), phone));
-}
-
-/// Runs `action` and returns the InputError it throws (fails the test when it throws none).
-template <typename F>
-InputError ErrorOf(F action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", "", "");
 }
 
 }  // namespace viaface::frontend

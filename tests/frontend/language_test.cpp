@@ -48,40 +48,40 @@ TEST(FrontEndLanguage, RomajiThatIsAlsoEnglishStaysEnglish) {
 }
 
 TEST(FrontEndLanguage, KanjiAreRefusedWithTheAdviceToWriteKanaOrRomaji) {
-  const InputError error = ErrorOf([] { frontend::DetectLanguage("昔"); });
+  const InputError error = testing::ThrownError([] { frontend::DetectLanguage("昔"); });
   EXPECT_EQ(error.file(), "text");
   EXPECT_EQ(error.place(), "byte 0");
   EXPECT_NE(error.cause().find("U+6614"), std::string::npos) << error.what();
   EXPECT_NE(error.cause().find("kanji"), std::string::npos) << error.what();
   EXPECT_NE(error.cause().find("kana or romaji"), std::string::npos) << error.what();
-  EXPECT_EQ(ErrorOf([] { frontend::DetectLanguage("むかし昔"); }).place(), "byte 9");
+  EXPECT_EQ(testing::ThrownError([] { frontend::DetectLanguage("むかし昔"); }).place(), "byte 9");
 }
 
 TEST(FrontEndLanguage, OtherScriptsAreRefusedNamingTheCharacterAndItsByte) {
-  const InputError russian = ErrorOf([] { frontend::DetectLanguage("Привет"); });
+  const InputError russian = testing::ThrownError([] { frontend::DetectLanguage("Привет"); });
   EXPECT_EQ(russian.place(), "byte 0");
   EXPECT_NE(russian.cause().find("'П' (U+041F, Cyrillic)"), std::string::npos) << russian.what();
-  const InputError greek = ErrorOf([] { frontend::DetectLanguage("hello Γειά"); });
+  const InputError greek = testing::ThrownError([] { frontend::DetectLanguage("hello Γειά"); });
   EXPECT_EQ(greek.place(), "byte 6");
   EXPECT_NE(greek.cause().find("Greek"), std::string::npos) << greek.what();
-  EXPECT_NE(ErrorOf([] { frontend::DetectLanguage("مرحبا"); }).cause().find("Arabic"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { frontend::DetectLanguage("안녕"); }).cause().find("U+C548, Hangul"), std::string::npos);
-  EXPECT_NE(ErrorOf([] { frontend::DetectLanguage("ሰላም"); }).cause().find("Ethiopic"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::DetectLanguage("مرحبا"); }).cause().find("Arabic"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::DetectLanguage("안녕"); }).cause().find("U+C548, Hangul"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::DetectLanguage("ሰላም"); }).cause().find("Ethiopic"), std::string::npos);
   // A character of no known script or symbol block: its code point.
-  EXPECT_NE(ErrorOf([] { frontend::DetectLanguage("la \U0001D11E"); }).cause().find("'\U0001D11E' (U+1D11E)"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::DetectLanguage("la \U0001D11E"); }).cause().find("'\U0001D11E' (U+1D11E)"), std::string::npos);
   // Emoji and other symbols are passed over, not refused.
   EXPECT_EQ(frontend::DetectLanguage("ok \U0001F600 \u2192 fine"), frontend::Language::kEnglish);
   EXPECT_EQ(frontend::NormaliseEnglishText("ok \U0001F600 \u2192 fine"), "ok fine");
 }
 
 TEST(FrontEndLanguage, InvalidUtf8IsRefusedAtItsByte) {
-  const InputError stray = ErrorOf([] { frontend::DetectLanguage("ab\xff"); });
+  const InputError stray = testing::ThrownError([] { frontend::DetectLanguage("ab\xff"); });
   EXPECT_EQ(stray.place(), "byte 2");
   EXPECT_NE(stray.cause().find("invalid UTF-8"), std::string::npos);
-  EXPECT_EQ(ErrorOf([] { frontend::DetectLanguage("x\xC0\xAF"); }).place(), "byte 1");        // overlong '/'
-  EXPECT_EQ(ErrorOf([] { frontend::DetectLanguage("abc\xE3\x81"); }).place(), "byte 3");      // truncated
-  EXPECT_EQ(ErrorOf([] { frontend::DetectLanguage("\xED\xA0\x80"); }).place(), "byte 0");     // a surrogate
-  EXPECT_EQ(ErrorOf([] { frontend::SplitIntoChunks("Fine. Then\xff."); }).place(), "byte 10");
+  EXPECT_EQ(testing::ThrownError([] { frontend::DetectLanguage("x\xC0\xAF"); }).place(), "byte 1");        // overlong '/'
+  EXPECT_EQ(testing::ThrownError([] { frontend::DetectLanguage("abc\xE3\x81"); }).place(), "byte 3");      // truncated
+  EXPECT_EQ(testing::ThrownError([] { frontend::DetectLanguage("\xED\xA0\x80"); }).place(), "byte 0");     // a surrogate
+  EXPECT_EQ(testing::ThrownError([] { frontend::SplitIntoChunks("Fine. Then\xff."); }).place(), "byte 10");
 }
 
 }  // namespace

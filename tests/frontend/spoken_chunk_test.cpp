@@ -108,12 +108,12 @@ TEST(SpeakChunk, RatesOutsideAQuarterToFourAreUsageErrors) {
 TEST(SpeakChunk, NothingToSayIsAClearInputError) {
   for (frontend::Language language : {frontend::Language::kEnglish, frontend::Language::kJapanese}) {
     for (const char* text : {"", "   ", "...", "!?", ", ; :", "。、"}) {
-      const InputError error = ErrorOf([&] { frontend::SpeakChunk(text, language, {1.0, false}); });
+      const InputError error = testing::ThrownError([&] { frontend::SpeakChunk(text, language, {1.0, false}); });
       EXPECT_EQ(error.file(), "text");
       EXPECT_NE(error.cause().find("nothing to say"), std::string::npos) << text << ": " << error.what();
     }
   }
-  EXPECT_NE(ErrorOf([] { frontend::SpeakChunk("昔", frontend::Language::kJapanese, {1.0, false}); }).cause().find("kanji"), std::string::npos);
+  EXPECT_NE(testing::ThrownError([] { frontend::SpeakChunk("昔", frontend::Language::kJapanese, {1.0, false}); }).cause().find("kanji"), std::string::npos);
 }
 
 TEST(SpeakChunk, JapaneseMoraeLastSixtyOverThreeHundredFortySeconds) {

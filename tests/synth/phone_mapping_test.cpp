@@ -7,6 +7,7 @@
 #include <fstream>
 #include <set>
 
+#include "error_of.h"
 #include "test_assets.h"
 #include "viaface/base/error.h"
 #include "viaface/codex/codex.h"
@@ -20,18 +21,6 @@ std::string Joined(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : " ") + s;
   return out;
-}
-
-/// Runs `action` and returns the InputError it throws (fails the test when it throws none).
-template <typename F>
-InputError ErrorOf(F action) {
-  try {
-    action();
-  } catch (const InputError& error) {
-    return error;
-  }
-  ADD_FAILURE() << "no InputError";
-  return InputError("", "", "");
 }
 
 /// A codex of the given phones: one utterance through them, one channel, a via point per phone.
@@ -117,7 +106,7 @@ TEST(PhoneMapping, MissingPhonesFallBackWithinTheirVisemeClassByPreference) {
 
 TEST(PhoneMapping, APhoneWithNoStandInIsAnErrorNamingTheCodexAndThePhone) {
   const std::vector<std::string> inventory = frontend::FrontEndPhoneInventory(frontend::Language::kEnglish);
-  const InputError error = ErrorOf([&] {
+  const InputError error = testing::ThrownError([&] {
     CheckPhoneMapping(TinyCodex(Without(inventory, {"th", "dh"})), "tiny.codex", frontend::Language::kEnglish);
   });
   EXPECT_EQ(error.file(), "tiny.codex");
@@ -126,7 +115,7 @@ TEST(PhoneMapping, APhoneWithNoStandInIsAnErrorNamingTheCodexAndThePhone) {
   // A Japanese codex cannot express English at all (th, dh have no Japanese counterpart).
   const auto japanese = frontend::FrontEndPhoneInventory(frontend::Language::kJapanese);
   const InputError cross =
-      ErrorOf([&] { CheckPhoneMapping(TinyCodex(japanese, "ja"), "ja.codex", frontend::Language::kEnglish); });
+      testing::ThrownError([&] { CheckPhoneMapping(TinyCodex(japanese, "ja"), "ja.codex", frontend::Language::kEnglish); });
   EXPECT_EQ(cross.file(), "ja.codex");
   EXPECT_EQ(cross.place().substr(0, 7), "phone '");
 }
@@ -153,21 +142,21 @@ TEST(PhoneMapping, AMappingFileOverridesAndIsChecked) {
   EXPECT_TRUE(mapping.fallbacks.empty());
 
   const std::string lacks = WriteFile(dir, "lacks.json", R"({"zh": "xx"})");
-  const InputError missing = ErrorOf([&] { CheckPhoneMapping(codex, "tiny.codex", frontend::Language::kEnglish, lacks); });
+  const InputError missing = testing::ThrownError([&] { CheckPhoneMapping(codex, "tiny.codex", frontend::Language::kEnglish, lacks); });
   EXPECT_EQ(missing.file(), lacks);
   EXPECT_EQ(missing.place(), "key 'zh'");
   EXPECT_NE(missing.cause().find("tiny.codex lacks"), std::string::npos) << missing.what();
 
   const std::string unknown = WriteFile(dir, "unknown.json", R"({"qq": "aa"})");
-  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, unknown); }).place(), "key 'qq'");
+  EXPECT_EQ(testing::ThrownError([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, unknown); }).place(), "key 'qq'");
   const std::string number = WriteFile(dir, "number.json", R"({"zh": 3})");
-  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, number); }).place(), "key 'zh'");
+  EXPECT_EQ(testing::ThrownError([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, number); }).place(), "key 'zh'");
   const std::string array = WriteFile(dir, "array.json", R"(["zh", "sh"])");
-  EXPECT_NE(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, array); }).cause().find("JSON object"),
+  EXPECT_NE(testing::ThrownError([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, array); }).cause().find("JSON object"),
             std::string::npos);
   const std::string broken = WriteFile(dir, "broken.json", "{\"zh\": ");
-  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, broken); }).place(), "line 1, column 8");
-  EXPECT_EQ(ErrorOf([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, (dir / "none.json").string()); }).file(),
+  EXPECT_EQ(testing::ThrownError([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, broken); }).place(), "line 1, column 8");
+  EXPECT_EQ(testing::ThrownError([&] { CheckPhoneMapping(codex, "c", frontend::Language::kEnglish, (dir / "none.json").string()); }).file(),
             (dir / "none.json").string());
   std::filesystem::remove_all(dir);
 }
