@@ -228,6 +228,7 @@ FaceModel FaceModel::Build(FaceModelSource source, const FaceModelBuildOptions& 
   // No derived vertices is still a 0 × N matrix, so a saved and loaded model compares equal.
   if (m.derived_.count() == 0) m.derived_.weights.resize(0, m.vertex_count());
   m.derived_.weights.makeCompressed();
+  m.blink_shape_ = std::move(source.blink_shape);  // TODO(issue 13): validate size, save in .vfm
   m.estimator_kind_ = options.estimator;
   m.ridge_relative_ = options.ridge_relative;
   m.pinv_tolerance_ = options.pinv_tolerance;
@@ -335,18 +336,26 @@ Eigen::VectorXd FaceModel::ShapeFromFaceMarkers(const Eigen::VectorXd& face_mark
   return ShapeFromCoefficients(CoefficientsFromFaceMarkers(face_markers));  // eq. 15
 }
 
-Eigen::Matrix3Xf FaceModel::RenderPositions(const Eigen::VectorXd& shape) const {
+Eigen::Matrix3Xf FaceModel::RenderPositions(const Eigen::VectorXd& shape, const RenderExtras& extras) const {
   assert(shape.size() == mean_.size());
   const Eigen::Index n = vertex_count();
   const Eigen::Index d = derived_.count();
-  const Eigen::Map<const Eigen::Matrix3Xd> model(shape.data(), 3, n);
+  Eigen::VectorXd blinked;
+  const Eigen::VectorXd* moved = &shape;
+  if (extras.blink != 0.0 && blink_shape_.size() == shape.size()) {
+    blinked = shape + extras.blink * blink_shape_;
+    moved = &blinked;
+  }
+  const Eigen::Map<const Eigen::Matrix3Xd> model(moved->data(), 3, n);
   Eigen::Matrix3Xf out(3, n + d);
   out.leftCols(n) = model.cast<float>();
   if (d > 0) {
     // derived = weights · model (D × N times N × 3), written as 3 × N times N × D.
-    const Eigen::Matrix3Xd derived = model * derived_.weights.transpose();
+    Eigen::Matrix3Xd derived = model * derived_.weights.transpose();
+    if (derived_.offsets.cols() == d) derived += derived_.offsets;
     out.rightCols(d) = derived.cast<float>();
   }
+  // TODO(issue 13): rigid groups (lower teeth, eyes with gaze).
   return out;
 }
 

@@ -316,7 +316,9 @@ Renderer::Renderer(const MeshTopology& topology, const RenderOptions& options) :
 
 Renderer::~Renderer() { state_->Destroy(); }
 
-void Renderer::FrameCamera(const Eigen::Matrix3Xf& positions) {
+void Renderer::FrameCamera(const Eigen::Matrix3Xf& positions) { FrameCamera(ComputeBounds(positions)); }
+
+void Renderer::FrameCamera(const Eigen::AlignedBox3f& box) {
   State& s = *state_;
   CameraFraming framing;
   framing.fov_deg = s.options.fov_deg;
@@ -324,7 +326,7 @@ void Renderer::FrameCamera(const Eigen::Matrix3Xf& positions) {
   framing.yaw_deg = s.options.yaw_deg;
   framing.pitch_deg = s.options.pitch_deg;
   framing.margin = s.options.frame_margin;
-  s.camera = FrameBox(ComputeBounds(positions), framing);
+  s.camera = FrameBox(box, framing);
   s.framed = true;
 }
 

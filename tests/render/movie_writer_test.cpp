@@ -417,7 +417,7 @@ TEST(MovieWriterDeathTest, EncoderThreadErrorIsRethrownAndTheTemporaryRemoved) {
     options.width = 320;
     options.height = 240;
     options.crf = 0;  // lossless: random pixels cost about their size
-    Image noise{320, 240, std::vector<std::uint8_t>(320 * 240 * 3)};
+    Image noise{320, 240, std::vector<std::uint8_t>(320 * 240 * 3), {}};
     std::mt19937 random(1);
     std::string message;
     try {

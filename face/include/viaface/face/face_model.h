@@ -24,11 +24,34 @@ struct MarkerBinding {
   std::array<double, 3> weights{1.0, 0.0, 0.0};
 };
 
-/// Render-only vertices that ride passively on the model's vertices (the paper's lip mesh):
-/// derived = weights · model, weights: D × N sparse. Not part of the PCA.
+/// Derived rows that move as one rigid body instead of by their weights: the lower teeth follow
+/// the jaw (the rigid motion that best maps the anchors' mean-shape positions onto their current
+/// ones, Horn/Kabsch), the eyes turn about their centres for gaze. Rows [first, first + count).
+struct RigidDerivedGroup {
+  enum class Kind { kFollowAnchors, kEye };
+  std::string name;            // "lower_teeth", "eye_l", "eye_r"
+  Kind kind = Kind::kFollowAnchors;
+  int first = 0, count = 0;    // derived rows
+  std::vector<int> anchors;    // kFollowAnchors: model vertices whose motion the group follows
+  Eigen::Vector3d pivot = Eigen::Vector3d::Zero();  // kEye: centre of rotation in the mean shape, mm
+};
+
+/// Render-only vertices that ride passively on the model's vertices (the paper's lip mesh, the
+/// copies of skin vertices split at UV seams, MakeHuman proxies fitted by .mhclo):
+/// derived = weights · model + offsets, weights: D × N sparse. Not part of the PCA.
 struct DerivedVertices {
   Eigen::SparseMatrix<double, Eigen::RowMajor> weights;  // D × N
+  Eigen::Matrix3Xd offsets;                              // 3 × D, or empty (all zero), mm
+  std::vector<RigidDerivedGroup> rigid;                  // disjoint row ranges
   int count() const { return static_cast<int>(weights.rows()); }
+};
+
+/// What a rendered frame adds outside the PCA face (it is not in the 8 postures and never moves
+/// the markers): a blink and a gaze direction.
+struct RenderExtras {
+  double blink = 0.0;           // 0 open … 1 lids closed (FaceModel::blink_shape)
+  double gaze_yaw_deg = 0.0;    // positive: the eyes turn towards the subject's left (+x)
+  double gaze_pitch_deg = 0.0;  // positive: the eyes look up
 };
 
 /// How the marker → coefficient estimator (eqs. 11–12) is regularised. P0 P0ᵀ is 3M × 3M
@@ -59,6 +82,7 @@ struct FaceModelSource {
   Eigen::MatrixXd postures;                // 3N × K, vertex-major (x0 y0 z0 x1 …), in mm
   render::MeshTopology topology;           // over N + D vertices (model then derived)
   DerivedVertices derived;                 // D × N, may be empty
+  Eigen::VectorXd blink_shape;             // 3N displacement closing both eyes' lids, or empty
   std::vector<MarkerBinding> markers;      // face and head markers
   std::string units_note;                  // provenance, e.g. "ICT-FaceKit light, cm → mm"
 };
@@ -126,14 +150,17 @@ class FaceModel {
   Eigen::VectorXd ShapeFromCoefficients(const Eigen::VectorXd& coeffs) const;
   /// f = μ + U A (p − μp) (eq. 15).
   Eigen::VectorXd ShapeFromFaceMarkers(const Eigen::VectorXd& face_markers) const;
-  /// Render positions, 3 × (N + D): the model's vertices then the derived ones.
-  Eigen::Matrix3Xf RenderPositions(const Eigen::VectorXd& shape) const;
+  /// Render positions, 3 × (N + D): the model's vertices then the derived ones, with the blink
+  /// and gaze of `extras` applied (blink_shape scaled by extras.blink, eyes turned).
+  Eigen::Matrix3Xf RenderPositions(const Eigen::VectorXd& shape, const RenderExtras& extras = {}) const;
+  /// 3N displacement that closes the lids (empty when the face has none: blinks are then off).
+  const Eigen::VectorXd& blink_shape() const { return blink_shape_; }
 
  private:
   FaceModel() = default;
   std::string name_, units_note_;
   std::vector<std::string> posture_names_;
-  Eigen::VectorXd mean_, variance_, marker_mean_;
+  Eigen::VectorXd mean_, variance_, marker_mean_, blink_shape_;
   double total_variance_ = 0.0;
   Eigen::MatrixXd components_, posture_coeffs_, estimator_;
   Eigen::MatrixXd marker_basis_;  // 3Mf × C: face markers of each component (for gap handling)

@@ -13,10 +13,17 @@ namespace viaface::render {
 struct Image {
   int width = 0;
   int height = 0;
-  std::vector<std::uint8_t> rgb;  // width × height × 3
+  std::vector<std::uint8_t> rgb;    // width × height × 3
+  std::vector<std::uint8_t> alpha;  // width × height (straight, not premultiplied), or empty: opaque
 
   const std::uint8_t* Pixel(int x, int y) const { return rgb.data() + 3 * (std::size_t(y) * width + x); }
+  bool has_alpha() const { return !alpha.empty(); }
 };
+
+/// How a material's texture alpha is used: ignored, a cut-out (alpha test: fragments with
+/// alpha < alpha_cutoff are discarded; depth is written), or blended over what is behind (drawn
+/// after every opaque and mask part, back-to-front by draw_order, without writing depth).
+enum class AlphaMode { kOpaque, kMask, kBlend };
 
 /// Surface appearance, linear-RGB colours in [0,1]. The shading model is per-pixel
 /// Blinn–Phong with a wrapped diffuse term (wrap > 0 softens the terminator, as skin does).
@@ -28,6 +35,9 @@ struct Material {
   float wrap = 0.3f;                      // diffuse wrap, 0 = Lambert
   int texture = -1;                       // index into MeshTopology::textures, or -1
   bool double_sided = false;
+  AlphaMode alpha_mode = AlphaMode::kOpaque;
+  float alpha_cutoff = 0.5f;              // kMask only
+  int draw_order = 0;                     // within a pass, lower first (MakeHuman's z_depth)
 };
 
 /// A group of triangles drawn with one material.
@@ -44,6 +54,9 @@ struct MeshTopology {
   std::vector<Material> materials;
   Eigen::Matrix2Xf uvs;                   // 2 × vertex_count, or empty (no texture coordinates)
   std::vector<Image> textures;
+  /// Baked ambient occlusion per vertex in [0, 1] (1 = open to the light, 0 = fully shut in:
+  /// the mouth cavity, the eye sockets); scales all light at the vertex. Empty: none.
+  Eigen::VectorXf occlusion;
 };
 
 /// Smooth per-vertex normals (area-weighted face normals), 3 × V, unit length.

@@ -43,6 +43,9 @@ class Renderer {
   /// Fits the camera to these positions' bounds (3 × V, non-finite entries skipped), see
   /// FrameBox. Render frames the camera on its first positions if this was never called.
   void FrameCamera(const Eigen::Matrix3Xf& positions);
+  /// Fits the camera to a box (world units, before any pose), as FrameBox does with the
+  /// options' view angle, field of view, aspect and frame_margin.
+  void FrameCamera(const Eigen::AlignedBox3f& box);
   /// Renders positions (3 × V) moved by the rigid `pose` (applied before the camera) and
   /// returns the image, valid until the next call. Normals are recomputed every frame.
   const Image& Render(const Eigen::Matrix3Xf& positions, const Eigen::Matrix4f& pose = Eigen::Matrix4f::Identity());
