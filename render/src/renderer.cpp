@@ -41,9 +41,109 @@ bool IsHidden(const MeshTopology& topology, const MeshPart& part) {
   return part.name == "hidden" || topology.materials[part.material].name == "hidden";
 }
 
-float LinearToSrgb(float c) {
-  c = std::clamp(c, 0.0f, 1.0f);
-  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+std::string Quoted(const std::string& name) { return "'" + name + "'"; }
+
+// Checks what the GL upload would otherwise read out of bounds or silently misdraw.
+void ValidateTopology(const MeshTopology& topology) {
+  for (std::size_t t = 0; t < topology.textures.size(); ++t) {
+    const Image& image = topology.textures[t];
+    const std::string place = "texture " + std::to_string(t);
+    const std::size_t texels = std::size_t(std::max(image.width, 0)) * std::size_t(std::max(image.height, 0));
+    if (image.width <= 0 || image.height <= 0)
+      throw InputError("", place, "size " + std::to_string(image.width) + "x" + std::to_string(image.height) +
+                                      " is empty");
+    if (image.rgb.size() != 3 * texels)
+      throw InputError("", place, "rgb holds " + std::to_string(image.rgb.size()) + " bytes, not " +
+                                      std::to_string(3 * texels) + " (" + std::to_string(image.width) + "x" +
+                                      std::to_string(image.height) + "x3)");
+    if (image.has_alpha() && image.alpha.size() != texels)
+      throw InputError("", place, "alpha holds " + std::to_string(image.alpha.size()) + " bytes, not " +
+                                      std::to_string(texels) + " (" + std::to_string(image.width) + "x" +
+                                      std::to_string(image.height) + ", or empty for opaque)");
+  }
+  for (std::size_t m = 0; m < topology.materials.size(); ++m) {
+    const Material& material = topology.materials[m];
+    if (material.texture < -1 || material.texture >= int(topology.textures.size()))
+      throw InputError("", "material " + std::to_string(m) + " " + Quoted(material.name),
+                       "texture index " + std::to_string(material.texture) + " is out of range (the topology has " +
+                           std::to_string(topology.textures.size()) + " textures; -1 for none)");
+  }
+  for (const MeshPart& part : topology.parts) {
+    if (part.material < 0 || std::size_t(part.material) >= topology.materials.size())
+      throw InputError("", "part " + Quoted(part.name),
+                       "material index " + std::to_string(part.material) + " is out of range (the topology has " +
+                           std::to_string(topology.materials.size()) + " materials)");
+    if (part.triangles.size() % 3 != 0)
+      throw InputError("", "part " + Quoted(part.name),
+                       std::to_string(part.triangles.size()) + " triangle indices are not a multiple of 3");
+    for (const std::uint32_t v : part.triangles)
+      if (v >= std::uint32_t(topology.vertex_count))
+        throw InputError("", "part " + Quoted(part.name),
+                         "vertex index " + std::to_string(v) + " is out of range (vertex_count " +
+                             std::to_string(topology.vertex_count) + ")");
+  }
+  const auto occlusion_size = topology.occlusion.size();
+  if (occlusion_size != 0 && occlusion_size != topology.vertex_count)
+    throw InputError("", "occlusion",
+                     std::to_string(occlusion_size) + " values for " + std::to_string(topology.vertex_count) +
+                         " vertices (one per vertex, or none)");
+}
+
+// Interleaves rgb and alpha into RGBA. Fully transparent texels get the colour of the nearest
+// visible ones (push-pull over a 2 × 2 pyramid), so neither bilinear filtering at a card's edge
+// nor the coarser mipmap levels mix in the arbitrary colour (often black) that an image editor
+// leaves under alpha 0, which would draw dark fringes around eyelashes and hair strands.
+std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
+  const int width = image.width, height = image.height;
+  // Level 0: colour weighted by visibility (1 where alpha > 0).
+  struct Level {
+    int width, height;
+    std::vector<float> rgbw;  // r, g, b (weighted sums), weight
+  };
+  std::vector<Level> levels;
+  levels.push_back({width, height, std::vector<float>(std::size_t(4) * width * height)});
+  bool any_transparent = false;
+  for (std::size_t i = 0; i < std::size_t(width) * height; ++i) {
+    const float w = image.alpha[i] > 0 ? 1.0f : 0.0f;
+    any_transparent |= w == 0;
+    for (int c = 0; c < 3; ++c) levels[0].rgbw[4 * i + c] = w * image.rgb[3 * i + c];
+    levels[0].rgbw[4 * i + 3] = w;
+  }
+  if (any_transparent) {
+    while (levels.back().width > 1 || levels.back().height > 1) {  // push: sums of 2 × 2 blocks
+      const Level& fine = levels.back();
+      Level coarse{(fine.width + 1) / 2, (fine.height + 1) / 2, {}};
+      coarse.rgbw.assign(std::size_t(4) * coarse.width * coarse.height, 0.0f);
+      for (int y = 0; y < fine.height; ++y)
+        for (int x = 0; x < fine.width; ++x)
+          for (int c = 0; c < 4; ++c)
+            coarse.rgbw[4 * (std::size_t(y / 2) * coarse.width + x / 2) + c] +=
+                fine.rgbw[4 * (std::size_t(y) * fine.width + x) + c];
+      levels.push_back(std::move(coarse));
+    }
+    for (std::size_t l = levels.size() - 1; l-- > 0;) {  // pull: empty texels take their parent's mean
+      Level& fine = levels[l];
+      const Level& coarse = levels[l + 1];
+      for (int y = 0; y < fine.height; ++y)
+        for (int x = 0; x < fine.width; ++x) {
+          float* texel = &fine.rgbw[4 * (std::size_t(y) * fine.width + x)];
+          if (texel[3] > 0) continue;
+          const float* parent = &coarse.rgbw[4 * (std::size_t(y / 2) * coarse.width + x / 2)];
+          if (parent[3] <= 0) continue;  // the whole image is transparent
+          for (int c = 0; c < 3; ++c) texel[c] = parent[c] / parent[3];
+          texel[3] = 1.0f;
+        }
+    }
+  }
+  std::vector<std::uint8_t> rgba(std::size_t(4) * width * height);
+  for (std::size_t i = 0; i < std::size_t(width) * height; ++i) {
+    const bool bled = image.alpha[i] == 0;
+    for (int c = 0; c < 3; ++c)
+      rgba[4 * i + c] = bled ? std::uint8_t(std::lround(std::clamp(levels[0].rgbw[4 * i + c], 0.0f, 255.0f)))
+                             : image.rgb[3 * i + c];
+    rgba[4 * i + 3] = image.alpha[i];
+  }
+  return rgba;
 }
 
 std::string GlErrorName(GLenum error) {
@@ -89,20 +189,26 @@ struct Renderer::State {
 
   OSMesaContext context = nullptr;
   std::vector<std::uint8_t> dummy_buffer;  // OSMesa wants a colour buffer to make current; we draw into FBOs
-  GLuint program = 0, vao = 0, position_vbo = 0, normal_vbo = 0, uv_vbo = 0, index_buffer = 0;
+  GLuint vao = 0, position_vbo = 0, normal_vbo = 0, uv_vbo = 0, occlusion_vbo = 0, index_buffer = 0;
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;    // samples > 1 only
   GLuint resolve_fbo = 0, resolve_color = 0, resolve_depth = 0;
   std::vector<GLuint> textures;  // one per topology texture
+  struct Program {
+    GLuint id = 0;
+    GLint model_view = -1, normal_matrix = -1, projection = -1, base_color = -1, specular = -1, shininess = -1,
+          wrap = -1, two_sided = -1, use_texture = -1, alpha_cutoff = -1, texture = -1;
+  };
+  Program programs[4];  // by AlphaVariant; made only for the variants some part uses
   struct DrawPart {
+    int part;  // index into topology.parts
     int material;
+    AlphaVariant variant;
     GLsizei index_count;
     std::size_t index_offset_bytes;
   };
-  std::vector<DrawPart> draw_parts;
-  struct Uniforms {
-    GLint model_view, normal_matrix, projection, base_color, specular, shininess, wrap, two_sided, use_texture,
-        texture;
-  } uniforms{};
+  std::vector<DrawPart> depth_parts;  // pass 1: opaque and mask, writing depth
+  std::vector<DrawPart> blend_parts;  // pass 2: blended, depth tested but not written
+  bool triangles_sorted = false;
 
   std::vector<std::uint8_t> rgba;  // read-back, bottom-up
   Image image;
@@ -135,27 +241,49 @@ struct Renderer::State {
     gl_description = std::string(version) + " / " + (renderer ? renderer : "?");
   }
 
-  void CreateProgram() {
+  // The variant a material is drawn with: kBlend and kMask need a texture with alpha (and uvs
+  // to sample it), else they are opaque.
+  AlphaVariant VariantOf(const Material& material) const {
+    const bool has_alpha = uv_vbo != 0 && material.texture >= 0 && topology.textures[material.texture].has_alpha();
+    if (!has_alpha || material.alpha_mode == AlphaMode::kOpaque) return AlphaVariant::kOpaque;
+    if (material.alpha_mode == AlphaMode::kBlend) return AlphaVariant::kBlend;
+    return samples > 1 ? AlphaVariant::kCoverage : AlphaVariant::kTest;
+  }
+
+  void CreateProgram(AlphaVariant variant) {
+    Program& program = programs[int(variant)];
+    if (program.id != 0) return;
+    const std::string fragment_source = SkinFragmentShader(variant);
     const GLuint vs = CompileShader(GL_VERTEX_SHADER, kSkinVertexShader, "vertex");
-    const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, kSkinFragmentShader, "fragment");
-    program = glCreateProgram();
-    glAttachShader(program, vs);
-    glAttachShader(program, fs);
-    glLinkProgram(program);
+    const GLuint fs = CompileShader(GL_FRAGMENT_SHADER, fragment_source.c_str(), "fragment");
+    program.id = glCreateProgram();
+    glAttachShader(program.id, vs);
+    glAttachShader(program.id, fs);
+    glLinkProgram(program.id);
     glDeleteShader(vs);
     glDeleteShader(fs);
     GLint ok = 0;
-    glGetProgramiv(program, GL_LINK_STATUS, &ok);
+    glGetProgramiv(program.id, GL_LINK_STATUS, &ok);
     if (!ok) {
       char log[2048] = {};
-      glGetProgramInfoLog(program, sizeof log, nullptr, log);
+      glGetProgramInfoLog(program.id, sizeof log, nullptr, log);
       throw InputError(std::string("OpenGL: linking the shader program: ") + log);
     }
-    auto location = [&](const char* name) { return glGetUniformLocation(program, name); };
-    uniforms = {location("u_model_view"), location("u_normal_matrix"), location("u_projection"),
-                location("u_base_color"), location("u_specular"),      location("u_shininess"),
-                location("u_wrap"),       location("u_two_sided"),     location("u_use_texture"),
-                location("u_texture")};
+    auto location = [&](const char* name) { return glGetUniformLocation(program.id, name); };
+    program.model_view = location("u_model_view");
+    program.normal_matrix = location("u_normal_matrix");
+    program.projection = location("u_projection");
+    program.base_color = location("u_base_color");
+    program.specular = location("u_specular");
+    program.shininess = location("u_shininess");
+    program.wrap = location("u_wrap");
+    program.two_sided = location("u_two_sided");
+    program.use_texture = location("u_use_texture");
+    program.alpha_cutoff = location("u_alpha_cutoff");
+    program.texture = location("u_texture");
+    glUseProgram(program.id);
+    glUniform1i(program.texture, 0);
+    glUseProgram(0);
   }
 
   void CreateBuffers() {
@@ -182,17 +310,45 @@ struct Renderer::State {
     } else {
       glVertexAttrib2f(2, 0.0f, 0.0f);
     }
+    // Occlusion: a buffer when baked, else the constant 1 (the current value of a disabled
+    // attribute array; context state, so set once for this renderer's own context).
+    if (topology.occlusion.size() > 0) {
+      const Eigen::VectorXf occlusion = topology.occlusion.cwiseMax(0.0f).cwiseMin(1.0f);
+      glGenBuffers(1, &occlusion_vbo);
+      glBindBuffer(GL_ARRAY_BUFFER, occlusion_vbo);
+      glBufferData(GL_ARRAY_BUFFER, GLsizeiptr(sizeof(float) * topology.vertex_count), occlusion.data(),
+                   GL_STATIC_DRAW);
+      glVertexAttribPointer(3, 1, GL_FLOAT, GL_FALSE, 0, nullptr);
+      glEnableVertexAttribArray(3);
+    } else {
+      glVertexAttrib1f(3, 1.0f);
+    }
 
     std::vector<std::uint32_t> indices;
-    for (const MeshPart& part : topology.parts) {
+    for (std::size_t p = 0; p < topology.parts.size(); ++p) {
+      const MeshPart& part = topology.parts[p];
       if (IsHidden(topology, part) || part.triangles.empty()) continue;
-      draw_parts.push_back({part.material, GLsizei(part.triangles.size()), indices.size() * sizeof(std::uint32_t)});
+      const AlphaVariant variant = VariantOf(topology.materials[part.material]);
+      (variant == AlphaVariant::kBlend ? blend_parts : depth_parts)
+          .push_back({int(p), part.material, variant, GLsizei(part.triangles.size()),
+                      indices.size() * sizeof(std::uint32_t)});
       indices.insert(indices.end(), part.triangles.begin(), part.triangles.end());
     }
-    // Largest parts first: the skin then hides most of the mouth and eye sockets behind it, and
-    // llvmpipe's early depth test skips shading blocks that are already covered.
-    std::stable_sort(draw_parts.begin(), draw_parts.end(),
-                     [](const DrawPart& a, const DrawPart& b) { return a.index_count > b.index_count; });
+    // Pass 1 by draw_order; within one draw_order opaque parts before mask parts and larger parts
+    // first (order there changes only which of two coincident surfaces wins, and this way the skin
+    // hides most of the mouth and eye sockets first, so llvmpipe's early depth test skips shading
+    // blocks that are already covered). Pass 2 by draw_order alone, ties in topology order.
+    const auto draw_order = [&](const DrawPart& part) { return topology.materials[part.material].draw_order; };
+    std::stable_sort(depth_parts.begin(), depth_parts.end(), [&](const DrawPart& a, const DrawPart& b) {
+      if (draw_order(a) != draw_order(b)) return draw_order(a) < draw_order(b);
+      const bool a_mask = a.variant != AlphaVariant::kOpaque, b_mask = b.variant != AlphaVariant::kOpaque;
+      if (a_mask != b_mask) return b_mask;
+      return a.index_count > b.index_count;
+    });
+    std::stable_sort(blend_parts.begin(), blend_parts.end(),
+                     [&](const DrawPart& a, const DrawPart& b) { return draw_order(a) < draw_order(b); });
+    for (const auto* parts : {&depth_parts, &blend_parts})
+      for (const DrawPart& part : *parts) CreateProgram(part.variant);
     glGenBuffers(1, &index_buffer);
     glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_buffer);
     glBufferData(GL_ELEMENT_ARRAY_BUFFER, GLsizeiptr(indices.size() * sizeof(std::uint32_t)), indices.data(),
@@ -201,16 +357,64 @@ struct Renderer::State {
     CheckGl("creating vertex buffers");
   }
 
+  // Reorders each part's triangles by the view depth of their centres in this frame. Pass 1:
+  // runs of kDepthSortRun consecutive triangles (neighbours in the mesh, so llvmpipe's vertex
+  // cache still works), nearest run first, so the surface facing the camera is drawn before what
+  // it hides (the back of the head, the inside of the mouth) and the early depth test skips
+  // shading those (measured: 15–25 % less CPU time for a 41k-triangle head at 640 × 480;
+  // sorting single triangles costs more in vertex work than it saves). Pass 2: single
+  // triangles, farthest first, the painter's order for overlapping hair cards. Done once: speech
+  // and head motion move the mesh too little to spoil the order much, and in pass 1 any order is
+  // correct.
+  void SortTrianglesByDepth(const Eigen::Matrix3Xf& positions, const Eigen::Matrix4f& model_view) {
+    constexpr std::size_t kDepthSortRun = 16;
+    const Eigen::RowVectorXf depth =  // view-space z (the camera looks down −z: larger is nearer)
+        (model_view.row(2).head<3>() * positions).array() + model_view(2, 3);
+    std::vector<std::uint32_t> order, sorted;
+    std::vector<float> key;
+    glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, index_buffer);
+    for (const auto* parts : {&depth_parts, &blend_parts})
+      for (const DrawPart& draw_part : *parts) {
+        const bool near_first = parts == &depth_parts;
+        const std::size_t run = near_first ? kDepthSortRun : 1;
+        const std::vector<std::uint32_t>& triangles = topology.parts[draw_part.part].triangles;
+        const std::size_t count = triangles.size() / 3, runs = (count + run - 1) / run;
+        key.assign(runs, 0.0f);
+        for (std::size_t t = 0; t < count; ++t)
+          key[t / run] += depth[triangles[3 * t]] + depth[triangles[3 * t + 1]] + depth[triangles[3 * t + 2]];
+        for (std::size_t r = 0; r < runs; ++r) key[r] /= float(std::min(run, count - r * run));
+        order.resize(runs);
+        for (std::size_t r = 0; r < runs; ++r) order[r] = std::uint32_t(r);
+        std::stable_sort(order.begin(), order.end(), [&](std::uint32_t a, std::uint32_t b) {
+          return near_first ? key[a] > key[b] : key[a] < key[b];
+        });
+        sorted.clear();
+        for (const std::uint32_t r : order)
+          sorted.insert(sorted.end(), triangles.begin() + 3 * r * run,
+                        triangles.begin() + 3 * std::min(count, (r + 1) * run));
+        glBufferSubData(GL_ELEMENT_ARRAY_BUFFER, GLintptr(draw_part.index_offset_bytes),
+                        GLsizeiptr(sorted.size() * sizeof(std::uint32_t)), sorted.data());
+      }
+    triangles_sorted = true;
+  }
+
   void CreateTextures() {
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
     for (const Image& image : topology.textures) {
-      assert(image.width > 0 && image.height > 0 && image.rgb.size() == std::size_t(3) * image.width * image.height);
       GLuint texture = 0;
       glGenTextures(1, &texture);
       glBindTexture(GL_TEXTURE_2D, texture);
-      // Image rows are top-down, so t = 0 is the top row; the shader samples (u, 1 − v).
-      glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8, image.width, image.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
-                   image.rgb.data());
+      // Image rows are top-down, so t = 0 is the top row; the shader samples (u, 1 − v). sRGB
+      // formats: the sampler decodes RGB to linear (alpha stays linear), before filtering, and
+      // Mesa builds the mipmaps in linear light too (a test checks it).
+      if (image.has_alpha()) {
+        const std::vector<std::uint8_t> rgba = RgbaWithBledColour(image);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, image.width, image.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                     rgba.data());
+      } else {
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8, image.width, image.height, 0, GL_RGB, GL_UNSIGNED_BYTE,
+                     image.rgb.data());
+      }
       glGenerateMipmap(GL_TEXTURE_2D);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
       glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -241,7 +445,7 @@ struct Renderer::State {
     glBindFramebuffer(GL_FRAMEBUFFER, resolve_fbo);
     glGenRenderbuffers(1, &resolve_color);
     glBindRenderbuffer(GL_RENDERBUFFER, resolve_color);
-    glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_SRGB8_ALPHA8, width, height);
     glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, resolve_color);
     if (samples == 1) {  // draw straight into the single-sample buffer
       glGenRenderbuffers(1, &resolve_depth);
@@ -255,7 +459,7 @@ struct Renderer::State {
       glBindFramebuffer(GL_FRAMEBUFFER, msaa_fbo);
       glGenRenderbuffers(1, &msaa_color);
       glBindRenderbuffer(GL_RENDERBUFFER, msaa_color);
-      glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_RGBA8, width, height);
+      glRenderbufferStorageMultisample(GL_RENDERBUFFER, samples, GL_SRGB8_ALPHA8, width, height);
       glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, msaa_color);
       glGenRenderbuffers(1, &msaa_depth);
       glBindRenderbuffer(GL_RENDERBUFFER, msaa_depth);
@@ -274,10 +478,10 @@ struct Renderer::State {
     if (context == nullptr) return;
     if (OSMesaMakeCurrent(context, dummy_buffer.data(), GL_UNSIGNED_BYTE, 1, 1)) {
       glDeleteTextures(GLsizei(textures.size()), textures.data());
-      const GLuint buffers[] = {position_vbo, normal_vbo, uv_vbo, index_buffer};
-      glDeleteBuffers(4, buffers);
+      const GLuint buffers[] = {position_vbo, normal_vbo, uv_vbo, occlusion_vbo, index_buffer};
+      glDeleteBuffers(5, buffers);
       glDeleteVertexArrays(1, &vao);
-      glDeleteProgram(program);
+      for (const Program& program : programs) glDeleteProgram(program.id);
       const GLuint framebuffers[] = {msaa_fbo, resolve_fbo};
       glDeleteFramebuffers(2, framebuffers);
       const GLuint renderbuffers[] = {msaa_color, msaa_depth, resolve_color, resolve_depth};
@@ -291,23 +495,16 @@ struct Renderer::State {
 Renderer::Renderer(const MeshTopology& topology, const RenderOptions& options) : state_(std::make_unique<State>()) {
   assert(options.width > 0 && options.height > 0 && options.fov_deg > 0 && options.fov_deg < 180);
   assert(topology.vertex_count >= 0);
-  for (const MeshPart& part : topology.parts) {
-    assert(part.material >= 0 && std::size_t(part.material) < topology.materials.size());
-    assert(part.triangles.size() % 3 == 0);
-    for (const std::uint32_t v : part.triangles) assert(v < std::uint32_t(topology.vertex_count));
-  }
-  for (const Material& material : topology.materials)
-    assert(material.texture < 0 || std::size_t(material.texture) < topology.textures.size());
+  ValidateTopology(topology);
   KeepFreedMemoryForReuse();
   State& s = *state_;
   s.topology = topology;
   s.options = options;
   try {
     s.CreateContext();
-    s.CreateProgram();
+    s.CreateFramebuffers();  // first: the shader variant of mask parts depends on the samples
     s.CreateBuffers();
     s.CreateTextures();
-    s.CreateFramebuffers();
   } catch (...) {
     s.Destroy();
     throw;
@@ -346,32 +543,39 @@ const Image& Renderer::Render(const Eigen::Matrix3Xf& positions, const Eigen::Ma
 
   glBindFramebuffer(GL_FRAMEBUFFER, s.samples > 1 ? s.msaa_fbo : s.resolve_fbo);
   glViewport(0, 0, width, height);
-  glClearColor(LinearToSrgb(s.options.background.x()), LinearToSrgb(s.options.background.y()),
-               LinearToSrgb(s.options.background.z()), 1.0f);
+  glEnable(GL_FRAMEBUFFER_SRGB);  // shaders write linear RGB; clear, blend and resolve in linear too
+  glClearColor(s.options.background.x(), s.options.background.y(), s.options.background.z(), 1.0f);
   glClearDepth(1.0);
+  glDepthMask(GL_TRUE);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDepthFunc(GL_LESS);
 
   const Eigen::Matrix4f model_view = s.camera.view * pose;
   const Eigen::Matrix3f normal_matrix = model_view.topLeftCorner<3, 3>();
-  glUseProgram(s.program);
-  glUniformMatrix4fv(s.uniforms.model_view, 1, GL_FALSE, model_view.data());
-  glUniformMatrix3fv(s.uniforms.normal_matrix, 1, GL_FALSE, normal_matrix.data());
-  glUniformMatrix4fv(s.uniforms.projection, 1, GL_FALSE, s.camera.projection.data());
-  glUniform1i(s.uniforms.texture, 0);
+  if (!s.triangles_sorted) s.SortTrianglesByDepth(positions, model_view);
+  for (const State::Program& program : s.programs) {
+    if (program.id == 0) continue;
+    glUseProgram(program.id);
+    glUniformMatrix4fv(program.model_view, 1, GL_FALSE, model_view.data());
+    glUniformMatrix3fv(program.normal_matrix, 1, GL_FALSE, normal_matrix.data());
+    glUniformMatrix4fv(program.projection, 1, GL_FALSE, s.camera.projection.data());
+  }
   glActiveTexture(GL_TEXTURE0);
-  const bool has_uvs = s.uv_vbo != 0;
   glBindVertexArray(s.vao);
-  for (const State::DrawPart& part : s.draw_parts) {
+  GLuint current_program = 0;
+  auto draw = [&](const State::DrawPart& part) {
     const Material& material = s.topology.materials[part.material];
-    const bool textured = has_uvs && material.texture >= 0;
-    glUniform3fv(s.uniforms.base_color, 1, material.base_color.data());
-    glUniform1f(s.uniforms.specular, material.specular * (std::max(material.shininess, 1.0f) + 8) / 8);
-    glUniform1f(s.uniforms.shininess, std::max(material.shininess, 1.0f));
-    glUniform1f(s.uniforms.wrap, material.wrap);
-    glUniform1i(s.uniforms.two_sided, material.double_sided);
-    glUniform1i(s.uniforms.use_texture, textured);
+    const State::Program& program = s.programs[int(part.variant)];
+    if (program.id != current_program) glUseProgram(current_program = program.id);
+    const bool textured = s.uv_vbo != 0 && material.texture >= 0;
+    glUniform3fv(program.base_color, 1, material.base_color.data());
+    glUniform1f(program.specular, material.specular * (std::max(material.shininess, 1.0f) + 8) / 8);
+    glUniform1f(program.shininess, std::max(material.shininess, 1.0f));
+    glUniform1f(program.wrap, material.wrap);
+    glUniform1i(program.two_sided, material.double_sided);
+    glUniform1i(program.use_texture, textured);
+    if (program.alpha_cutoff >= 0) glUniform1f(program.alpha_cutoff, material.alpha_cutoff);
     if (textured) glBindTexture(GL_TEXTURE_2D, s.textures[material.texture]);
     if (s.options.cull_back_faces && !material.double_sided) {
       glEnable(GL_CULL_FACE);
@@ -379,8 +583,22 @@ const Image& Renderer::Render(const Eigen::Matrix3Xf& positions, const Eigen::Ma
     } else {
       glDisable(GL_CULL_FACE);
     }
+    if (part.variant == AlphaVariant::kCoverage) glEnable(GL_SAMPLE_ALPHA_TO_COVERAGE);
     glDrawElements(GL_TRIANGLES, part.index_count, GL_UNSIGNED_INT,
                    reinterpret_cast<const void*>(part.index_offset_bytes));
+    if (part.variant == AlphaVariant::kCoverage) glDisable(GL_SAMPLE_ALPHA_TO_COVERAGE);
+  };
+  // Pass 1: opaque and mask parts write depth. Pass 2: blended parts over them, in draw_order,
+  // hidden where an opaque part is in front, each other's depth not written.
+  glDisable(GL_BLEND);
+  for (const State::DrawPart& part : s.depth_parts) draw(part);
+  if (!s.blend_parts.empty()) {
+    glEnable(GL_BLEND);
+    glBlendFuncSeparate(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA, GL_ONE, GL_ONE_MINUS_SRC_ALPHA);
+    glDepthMask(GL_FALSE);
+    for (const State::DrawPart& part : s.blend_parts) draw(part);
+    glDepthMask(GL_TRUE);
+    glDisable(GL_BLEND);
   }
   glBindVertexArray(0);
 
@@ -391,7 +609,7 @@ const Image& Renderer::Render(const Eigen::Matrix3Xf& positions, const Eigen::Ma
   }
   glBindFramebuffer(GL_READ_FRAMEBUFFER, s.resolve_fbo);
   glPixelStorei(GL_PACK_ALIGNMENT, 4);
-  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, s.rgba.data());
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, s.rgba.data());  // sRGB bytes, unconverted
   CheckGl("rendering a frame");
 
   // OpenGL rows are bottom-up; Image rows are top-down.

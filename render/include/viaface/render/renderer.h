@@ -13,8 +13,10 @@ namespace viaface::render {
 
 /// Lighting is fixed in view space (studio lights that move with the camera, so a head
 /// pose turns the face under them): a warm key light from the upper left in front
-/// (direction towards it (−0.45, 0.55, 0.70) before normalising), a cool dim fill from
-/// the right, a rim light from behind and above, plus a sky/ground hemisphere ambient.
+/// (direction towards it (−0.45, 0.55, 0.70) before normalising), a cooler fill from the
+/// right at half the key's intensity, a rim light from behind and above, plus a dim sky/ground
+/// hemisphere ambient: soft, as in audiovisual speech recordings; light skin (albedo sRGB
+/// (220, 170, 150)) stays below 250 even with a little sheen.
 struct RenderOptions {
   int width = 640, height = 480;
   Eigen::Vector3f background{0.20f, 0.22f, 0.25f};  // linear RGB; written sRGB-encoded
@@ -25,14 +27,30 @@ struct RenderOptions {
   // machine at 640 × 480: 10k triangles 6 → 25 ms, 52k triangles 12 → 40–60 ms).
   int samples = 1;
   float frame_margin = 1.15f;                        // FrameCamera: bounds fill 1 / margin of the view
-  bool cull_back_faces = false;                      // cull back faces of materials that are not double_sided
+  // Cull back faces of materials that are not double_sided. On llvmpipe the time per frame
+  // follows the triangles rasterised more than the shader: for a closed 41k-triangle textured
+  // head at 640 × 480 culling saved about a quarter of the CPU time (23 → 17.6 ms per frame).
+  // Off by default: an open mesh (a face mask, a mouth without a cavity) shows its inside.
+  bool cull_back_faces = false;
 };
 
 /// Owns an OSMesa OpenGL core context (4.5, else 3.3) and its framebuffers; use it from one
 /// thread. Parts whose name or whose material's name is "hidden" are not drawn. Materials
 /// with a texture are textured where the topology has uvs (OBJ convention: v = 0 is the
-/// bottom row of the image). Colours are shaded in linear RGB and written sRGB-encoded.
-/// Throws InputError when the context or its framebuffers cannot be made.
+/// bottom row of the image); textures are sRGB (alpha linear), mipmapped, filtered trilinearly.
+/// Colours are shaded, blended and multisample-resolved in linear RGB and written sRGB-encoded.
+/// Two passes, each in draw_order (stable):
+/// 1. kOpaque and kMask parts, writing depth. kMask discards fragments whose texture alpha is
+///    below alpha_cutoff; with samples > 1 it uses alpha-to-coverage instead, alpha ramped over
+///    one pixel around the cutoff (same cut, antialiased edge). Within one draw_order, opaque
+///    parts go before mask parts and larger before smaller (early depth rejection).
+/// 2. kBlend parts, depth-tested but not writing depth, blended "over" with straight alpha; the
+///    triangles of each part are drawn farthest first (sorted once, on the first frame).
+/// kMask and kBlend materials without a texture with alpha (or without uvs) draw as kOpaque.
+/// Baked occlusion scales ambient and diffuse light by its value and specular by its square.
+/// Throws InputError when the topology is inconsistent (texture sizes, texture, material and
+/// vertex indices, occlusion size: the message names the texture, material or part) or when
+/// the context or its framebuffers cannot be made.
 class Renderer {
  public:
   Renderer(const MeshTopology& topology, const RenderOptions& options = {});
