@@ -95,54 +95,55 @@ void ValidateTopology(const MeshTopology& topology) {
 // leaves under alpha 0, which would draw dark fringes around eyelashes and hair strands.
 std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
   const int width = image.width, height = image.height;
-  // Level 0: colour weighted by visibility (1 where alpha > 0).
-  struct Level {
-    int width, height;
-    std::vector<float> rgbw;  // r, g, b (weighted sums), weight
-  };
-  std::vector<Level> levels;
-  levels.push_back({width, height, std::vector<float>(std::size_t(4) * width * height)});
-  bool any_transparent = false;
-  for (std::size_t i = 0; i < std::size_t(width) * height; ++i) {
-    const float w = image.alpha[i] > 0 ? 1.0f : 0.0f;
-    any_transparent |= w == 0;
-    for (int c = 0; c < 3; ++c) levels[0].rgbw[4 * i + c] = w * image.rgb[3 * i + c];
-    levels[0].rgbw[4 * i + 3] = w;
-  }
-  if (any_transparent) {
-    while (levels.back().width > 1 || levels.back().height > 1) {  // push: sums of 2 × 2 blocks
-      const Level& fine = levels.back();
-      Level coarse{(fine.width + 1) / 2, (fine.height + 1) / 2, {}};
-      coarse.rgbw.assign(std::size_t(4) * coarse.width * coarse.height, 0.0f);
-      for (int y = 0; y < fine.height; ++y)
-        for (int x = 0; x < fine.width; ++x)
-          for (int c = 0; c < 4; ++c)
-            coarse.rgbw[4 * (std::size_t(y / 2) * coarse.width + x / 2) + c] +=
-                fine.rgbw[4 * (std::size_t(y) * fine.width + x) + c];
-      levels.push_back(std::move(coarse));
-    }
-    for (std::size_t l = levels.size() - 1; l-- > 0;) {  // pull: empty texels take their parent's mean
-      Level& fine = levels[l];
-      const Level& coarse = levels[l + 1];
-      for (int y = 0; y < fine.height; ++y)
-        for (int x = 0; x < fine.width; ++x) {
-          float* texel = &fine.rgbw[4 * (std::size_t(y) * fine.width + x)];
-          if (texel[3] > 0) continue;
-          const float* parent = &coarse.rgbw[4 * (std::size_t(y / 2) * coarse.width + x / 2)];
-          if (parent[3] <= 0) continue;  // the whole image is transparent
-          for (int c = 0; c < 3; ++c) texel[c] = parent[c] / parent[3];
-          texel[3] = 1.0f;
-        }
-    }
-  }
-  std::vector<std::uint8_t> rgba(std::size_t(4) * width * height);
-  for (std::size_t i = 0; i < std::size_t(width) * height; ++i) {
-    const bool bled = image.alpha[i] == 0;
-    for (int c = 0; c < 3; ++c)
-      rgba[4 * i + c] = bled ? std::uint8_t(std::lround(std::clamp(levels[0].rgbw[4 * i + c], 0.0f, 255.0f)))
-                             : image.rgb[3 * i + c];
+  const std::size_t texels = std::size_t(width) * height;
+  std::vector<std::uint8_t> rgba(4 * texels);
+  for (std::size_t i = 0; i < texels; ++i) {
+    std::copy_n(&image.rgb[3 * i], 3, &rgba[4 * i]);
     rgba[4 * i + 3] = image.alpha[i];
   }
+  if (std::find(image.alpha.begin(), image.alpha.end(), 0) == image.alpha.end()) return rgba;
+  struct Level {
+    int width, height;
+    std::vector<float> rgbw;  // per texel: r, g, b summed over visible texels below, their count
+    float* At(int x, int y) { return &rgbw[4 * (std::size_t(y) * width + x)]; }
+  };
+  // Push: level 1 from the image's visible texels, then sums of 2 × 2 blocks up to 1 × 1.
+  std::vector<Level> levels{{(width + 1) / 2, (height + 1) / 2, {}}};
+  levels[0].rgbw.assign(std::size_t(4) * levels[0].width * levels[0].height, 0.0f);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      const std::uint8_t* texel = &rgba[4 * (std::size_t(y) * width + x)];
+      if (texel[3] == 0) continue;
+      float* sum = levels[0].At(x / 2, y / 2);
+      for (int c = 0; c < 3; ++c) sum[c] += texel[c];
+      sum[3] += 1;
+    }
+  while (levels.back().width > 1 || levels.back().height > 1) {
+    Level& fine = levels.back();
+    Level coarse{(fine.width + 1) / 2, (fine.height + 1) / 2, {}};
+    coarse.rgbw.assign(std::size_t(4) * coarse.width * coarse.height, 0.0f);
+    for (int y = 0; y < fine.height; ++y)
+      for (int x = 0; x < fine.width; ++x)
+        for (int c = 0; c < 4; ++c) coarse.At(x / 2, y / 2)[c] += fine.At(x, y)[c];
+    levels.push_back(std::move(coarse));
+  }
+  // Pull: an empty texel takes its parent's mean (the parent filled first, if empty itself).
+  for (std::size_t l = levels.size() - 1; l-- > 0;)
+    for (int y = 0; y < levels[l].height; ++y)
+      for (int x = 0; x < levels[l].width; ++x) {
+        float* texel = levels[l].At(x, y);
+        const float* parent = levels[l + 1].At(x / 2, y / 2);
+        if (texel[3] > 0 || parent[3] <= 0) continue;
+        for (int c = 0; c < 3; ++c) texel[c] = parent[c] / parent[3];
+        texel[3] = 1;
+      }
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      std::uint8_t* texel = &rgba[4 * (std::size_t(y) * width + x)];
+      const float* parent = levels[0].At(x / 2, y / 2);
+      if (texel[3] > 0 || parent[3] <= 0) continue;  // visible, or the whole image is transparent
+      for (int c = 0; c < 3; ++c) texel[c] = std::uint8_t(std::lround(std::clamp(parent[c] / parent[3], 0.0f, 255.0f)));
+    }
   return rgba;
 }
 
