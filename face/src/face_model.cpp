@@ -2,6 +2,7 @@
 // (eqs. 9–12, regularised because P0 P0ᵀ is singular) and face reconstruction (eqs. 13–15).
 #include "viaface/face/face_model.h"
 
+#include <Eigen/Geometry>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cassert>
@@ -13,6 +14,7 @@
 #include <utility>
 
 #include "viaface/base/error.h"
+#include "viaface/corpus/absolute_orientation.h"
 
 namespace viaface::face {
 namespace {
@@ -80,6 +82,34 @@ Eigen::VectorXd MarkersOf(const std::vector<MarkerBinding>& markers, const std::
   return out;
 }
 
+/// Rigid groups: disjoint row ranges inside the derived rows; anchors (≥ 3) are model vertices.
+void ValidateRigidGroups(const FaceModelSource& s, const std::string& model, int n, int d) {
+  std::vector<std::pair<int, int>> ranges;
+  for (const RigidDerivedGroup& g : s.derived.rigid) {
+    const std::string place = "rigid group '" + g.name + "'";
+    if (g.count < 1 || g.first < 0 || g.first > d - g.count) {
+      throw InputError(model, place, Format("rows [%d, %d) are not inside the %d derived rows", g.first,
+                                            g.first + g.count, d));
+    }
+    if (g.kind == RigidDerivedGroup::Kind::kFollowAnchors) {
+      if (g.anchors.size() < 3) throw InputError(model, place, "needs at least 3 anchors");
+      for (int a : g.anchors) {
+        if (a < 0 || a >= n) throw InputError(model, place, Format("anchor %d is not a model vertex (%d)", a, n));
+      }
+    } else if (!g.pivot.allFinite()) {
+      throw InputError(model, place, "pivot is not finite");
+    }
+    ranges.emplace_back(g.first, g.first + g.count);
+  }
+  std::sort(ranges.begin(), ranges.end());
+  for (std::size_t i = 1; i < ranges.size(); ++i) {
+    if (ranges[i].first < ranges[i - 1].second) {
+      throw InputError(model, "rigid groups", Format("rows %d … %d belong to two groups", ranges[i].first,
+                                                     std::min(ranges[i].second, ranges[i - 1].second) - 1));
+    }
+  }
+}
+
 void Validate(const FaceModelSource& s) {
   const std::string model = ModelLabel(s.name);
   const Eigen::Index k = s.postures.cols();
@@ -113,6 +143,17 @@ void Validate(const FaceModelSource& s) {
       }
     }
   }
+  if (s.derived.offsets.size() != 0 && (s.derived.offsets.rows() != 3 || s.derived.offsets.cols() != d)) {
+    throw InputError(model, "derived offsets",
+                     Format("are %d × %d; expected 3 × %d or empty", int(s.derived.offsets.rows()),
+                            int(s.derived.offsets.cols()), d));
+  }
+  if (!s.derived.offsets.allFinite()) throw InputError(model, "derived offsets", "an offset is not finite");
+  ValidateRigidGroups(s, model, n, d);
+  if (s.blink_shape.size() != 0 && s.blink_shape.size() != 3 * n) {
+    throw InputError(model, "blink shape", Format("has %d values; expected 3N = %d or none", int(s.blink_shape.size()), 3 * n));
+  }
+  if (!s.blink_shape.allFinite()) throw InputError(model, "blink shape", "a value is not finite");
   const render::MeshTopology& t = s.topology;
   if (t.vertex_count != n + d) {
     throw InputError(model, "topology",
@@ -145,6 +186,19 @@ void Validate(const FaceModelSource& s) {
     const render::Image& im = t.textures[i];
     if (im.width < 0 || im.height < 0 || im.rgb.size() != std::size_t(im.width) * im.height * 3) {
       throw InputError(model, Format("texture %d", int(i)), "pixel count does not match width × height × 3");
+    }
+    if (im.has_alpha() && im.alpha.size() != std::size_t(im.width) * im.height) {
+      throw InputError(model, Format("texture %d", int(i)), "alpha plane size does not match width × height");
+    }
+  }
+  if (t.occlusion.size() != 0) {
+    if (t.occlusion.size() != t.vertex_count) {
+      throw InputError(model, "occlusion", Format("%d values for %d vertices", int(t.occlusion.size()), t.vertex_count));
+    }
+    for (Eigen::Index v = 0; v < t.occlusion.size(); ++v) {
+      if (!(t.occlusion(v) >= 0.0f && t.occlusion(v) <= 1.0f)) {
+        throw InputError(model, Format("occlusion of vertex %d", int(v)), "is not in [0, 1]");
+      }
     }
   }
   std::set<std::string> names;
@@ -228,7 +282,7 @@ FaceModel FaceModel::Build(FaceModelSource source, const FaceModelBuildOptions& 
   // No derived vertices is still a 0 × N matrix, so a saved and loaded model compares equal.
   if (m.derived_.count() == 0) m.derived_.weights.resize(0, m.vertex_count());
   m.derived_.weights.makeCompressed();
-  m.blink_shape_ = std::move(source.blink_shape);  // TODO(issue 13): validate size, save in .vfm
+  m.blink_shape_ = std::move(source.blink_shape);
   m.estimator_kind_ = options.estimator;
   m.ridge_relative_ = options.ridge_relative;
   m.pinv_tolerance_ = options.pinv_tolerance;
@@ -252,6 +306,7 @@ FaceModel FaceModel::Build(FaceModelSource source, const FaceModelBuildOptions& 
   // SVD P0 = Q S Wᵀ; λ → 0 (or the pseudo-inverse) gives α P0⁺.
   m.estimator_ = m.posture_coeffs_ *
                  RegularisedInverse(p0, m.estimator_kind_, m.ridge_relative_, m.pinv_tolerance_);
+  m.PrepareRigidGroups();
   return m;
 }
 
@@ -336,6 +391,25 @@ Eigen::VectorXd FaceModel::ShapeFromFaceMarkers(const Eigen::VectorXd& face_mark
   return ShapeFromCoefficients(CoefficientsFromFaceMarkers(face_markers));  // eq. 15
 }
 
+void FaceModel::PrepareRigidGroups() {
+  rigid_cache_.clear();
+  const Eigen::Index n = vertex_count();
+  const Eigen::Map<const Eigen::Matrix3Xd> mean(mean_.data(), 3, n);
+  for (const RigidDerivedGroup& g : derived_.rigid) {
+    RigidCache c;
+    Eigen::Matrix3Xd rows = mean * derived_.weights.middleRows(g.first, g.count).transpose();
+    if (derived_.offsets.cols() == derived_.count()) rows += derived_.offsets.middleCols(g.first, g.count);
+    if (g.kind == RigidDerivedGroup::Kind::kFollowAnchors) {
+      c.anchors_mean.resize(3, static_cast<Eigen::Index>(g.anchors.size()));
+      for (std::size_t i = 0; i < g.anchors.size(); ++i) c.anchors_mean.col(Eigen::Index(i)) = mean.col(g.anchors[i]);
+      c.rows_mean = std::move(rows);
+    } else {
+      c.centroid_mean = rows.rowwise().mean();
+    }
+    rigid_cache_.push_back(std::move(c));
+  }
+}
+
 Eigen::Matrix3Xf FaceModel::RenderPositions(const Eigen::VectorXd& shape, const RenderExtras& extras) const {
   assert(shape.size() == mean_.size());
   const Eigen::Index n = vertex_count();
@@ -353,10 +427,45 @@ Eigen::Matrix3Xf FaceModel::RenderPositions(const Eigen::VectorXd& shape, const 
     // derived = weights · model (D × N times N × 3), written as 3 × N times N × D.
     Eigen::Matrix3Xd derived = model * derived_.weights.transpose();
     if (derived_.offsets.cols() == d) derived += derived_.offsets;
+    ApplyRigidGroups(model, extras, derived);
     out.rightCols(d) = derived.cast<float>();
   }
-  // TODO(issue 13): rigid groups (lower teeth, eyes with gaze).
   return out;
+}
+
+/// kFollowAnchors: the group's mean-shape rows moved by the rigid motion (Horn's absolute
+/// orientation) that best maps the anchors' mean positions onto their current ones, so a jaw
+/// that rotates carries the lower teeth round with it instead of shearing them (each row's
+/// weights alone would translate it with its 3 reference vertices, offsets unrotated).
+/// kEye: the rows as the weights put them, turned about the pivot carried along by the group's
+/// centroid: yaw about +y (positive turns the gaze, +z, towards +x), then pitch about x
+/// (positive turns it up): gaze = (sin yaw cos pitch, sin pitch, cos yaw cos pitch).
+void FaceModel::ApplyRigidGroups(const Eigen::Map<const Eigen::Matrix3Xd>& model, const RenderExtras& extras,
+                                 Eigen::Matrix3Xd& derived) const {
+  constexpr double kDegToRad = 3.14159265358979323846 / 180.0;
+  const double yaw = extras.gaze_yaw_deg * kDegToRad, pitch = extras.gaze_pitch_deg * kDegToRad;
+  const Eigen::Matrix3d gaze = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitY()) *
+                                Eigen::AngleAxisd(-pitch, Eigen::Vector3d::UnitX())).toRotationMatrix();
+  for (std::size_t i = 0; i < derived_.rigid.size(); ++i) {
+    const RigidDerivedGroup& g = derived_.rigid[i];
+    const RigidCache& c = rigid_cache_[i];
+    auto rows = derived.middleCols(g.first, g.count);
+    if (g.kind == RigidDerivedGroup::Kind::kFollowAnchors) {
+      Eigen::Matrix3Xd now(3, c.anchors_mean.cols());
+      for (std::size_t a = 0; a < g.anchors.size(); ++a) now.col(Eigen::Index(a)) = model.col(g.anchors[a]);
+      corpus::RigidTransform motion;
+      try {
+        motion = corpus::AbsoluteOrientation(c.anchors_mean, now);
+      } catch (const InputError&) {
+        // Anchors collapsed onto a line or a point: no rotation is defined; follow their centroid.
+        motion.translation = now.rowwise().mean() - c.anchors_mean.rowwise().mean();
+      }
+      rows = (motion.rotation * c.rows_mean).colwise() + motion.translation;
+    } else if (yaw != 0.0 || pitch != 0.0) {
+      const Eigen::Vector3d pivot = g.pivot + (rows.rowwise().mean() - c.centroid_mean);
+      rows = (gaze * (rows.colwise() - pivot)).colwise() + pivot;
+    }
+  }
 }
 
 std::string DescribeFaceModel(const FaceModel& model) {

@@ -1,16 +1,23 @@
 // The face-model file: a built FaceModel on disk, so loading skips the PCA and the estimator.
 //
-// On the binary container (base/binary_container.h), kind "FACEMODL", format 1 — byte for byte
-// the file format 1 always was:
+// On the binary container (base/binary_container.h), kind "FACEMODL", format 2 (format 1 is
+// still read: it is format 2 without the fields marked "2:", which then stay empty):
 //   byte 0   magic "VIAFACE\0FACEMODL" (16 bytes)
-//   byte 16  u32 format version (1)
+//   byte 16  u32 format version (2)
 //   byte 20  u32 flags (0)
 //   byte 24  u64 length L of the JSON header
 //   byte 32  the JSON header: name, units, postures, sizes, markers, estimator, topology (parts,
-//            materials, textures), and the container's data_bytes and arrays index
+//            materials, textures), and the container's data_bytes and arrays index.
+//            2: "has_blink_shape", "has_derived_offsets", "rigid_groups" [{name, kind
+//            ("follow_anchors" | "eye"), first, count, anchor_count, pivot}], topology
+//            "has_occlusion", textures[i] "has_alpha", materials[i] "alpha_mode" ("opaque" |
+//            "mask" | "blend"), "alpha_cutoff", "draw_order"
 //   32 + L   the arrays, back to back: f64 mean, components, component_variance,
 //            posture_coefficients, estimator, face_marker_mean, marker_basis; u32 triangles;
-//            f32 uvs; u8 texture pixels; derived weights as (u32 row, u32 col, f64 value) triplets
+//            f32 uvs; u8 texture pixels; derived weights as (u32 row, u32 col, f64 value) triplets.
+//            2: u8 texture<i>_alpha (height, width), f32 occlusion [V], f64 derived_offsets
+//            [3, D], u32 rigid_anchors (every group's anchors, in group order), f64 blink_shape
+//            [3N] — each only when there is one
 //   end − 4  u32 CRC-32 of every byte before it
 // Matrices are column-major with Eigen's (rows, cols) as the shape; textures are row-major
 // (height, width, 3) as render::Image holds them.
@@ -30,8 +37,18 @@ namespace {
 
 using nlohmann::json;
 
-constexpr base::ContainerKind kFaceModelKind{.tag = "FACEMODL", .what = "face-model file", .version = 1};
+constexpr base::ContainerKind kFaceModelKind{
+    .tag = "FACEMODL", .what = "face-model file", .version = 2, .oldest_version = 1};
 constexpr const char* kFormatName = "viaface face model";
+
+const char* AlphaModeName(render::AlphaMode mode) {
+  switch (mode) {
+    case render::AlphaMode::kMask: return "mask";
+    case render::AlphaMode::kBlend: return "blend";
+    case render::AlphaMode::kOpaque: break;
+  }
+  return "opaque";
+}
 
 json MaterialToJson(const render::Material& m) {
   return {{"name", m.name},
@@ -40,7 +57,10 @@ json MaterialToJson(const render::Material& m) {
           {"shininess", m.shininess},
           {"wrap", m.wrap},
           {"texture", m.texture},
-          {"double_sided", m.double_sided}};
+          {"double_sided", m.double_sided},
+          {"alpha_mode", AlphaModeName(m.alpha_mode)},
+          {"alpha_cutoff", m.alpha_cutoff},
+          {"draw_order", m.draw_order}};
 }
 
 }  // namespace
@@ -56,10 +76,13 @@ class FaceModelFile {
   static void AddDerivedWeights(const DerivedVertices& derived, base::ContainerWriter& arrays);
   static void ReadMarkers(const base::HeaderFields& h, std::int64_t n, FaceModel& m);
   static void ReadEstimator(const base::HeaderFields& h, FaceModel& m);
-  static void ReadMaterials(const base::HeaderFields& topo, render::MeshTopology& t);
+  static void ReadMaterials(const base::HeaderFields& topo, std::uint32_t version, render::MeshTopology& t);
   static void ReadParts(base::ContainerReader& r, const base::HeaderFields& topo, render::MeshTopology& t);
   static void ReadTextures(base::ContainerReader& r, const base::HeaderFields& topo, render::MeshTopology& t);
   static void ReadDerivedWeights(base::ContainerReader& r, std::int64_t n, std::int64_t d, FaceModel& m);
+  static json AddRigidGroups(const DerivedVertices& derived, base::ContainerWriter& arrays);
+  static void ReadFormat2Fields(base::ContainerReader& r, const base::HeaderFields& h, std::int64_t n,
+                                std::int64_t d, FaceModel& m);
 };
 
 json FaceModelFile::TopologyHeader(const render::MeshTopology& t, base::ContainerWriter& arrays) {
@@ -77,10 +100,19 @@ json FaceModelFile::TopologyHeader(const render::MeshTopology& t, base::Containe
   json textures = json::array();
   for (std::size_t i = 0; i < t.textures.size(); ++i) {
     const render::Image& im = t.textures[i];
-    textures.push_back({{"width", im.width}, {"height", im.height}});
+    textures.push_back({{"width", im.width}, {"height", im.height}, {"has_alpha", im.has_alpha()}});
     arrays.Add<std::uint8_t>("texture" + std::to_string(i), im.rgb,
                              {static_cast<std::uint64_t>(im.height), static_cast<std::uint64_t>(im.width), 3},
                              base::ArrayOrder::kRowMajor);
+    if (im.has_alpha()) {
+      arrays.Add<std::uint8_t>("texture" + std::to_string(i) + "_alpha", im.alpha,
+                               {static_cast<std::uint64_t>(im.height), static_cast<std::uint64_t>(im.width)},
+                               base::ArrayOrder::kRowMajor);
+    }
+  }
+  if (t.occlusion.size() > 0) {
+    arrays.Add<float>("occlusion", std::span(t.occlusion.data(), static_cast<std::size_t>(t.occlusion.size())),
+                      {static_cast<std::uint64_t>(t.occlusion.size())});
   }
   json materials = json::array();
   for (const render::Material& mat : t.materials) materials.push_back(MaterialToJson(mat));
@@ -88,7 +120,29 @@ json FaceModelFile::TopologyHeader(const render::MeshTopology& t, base::Containe
           {"parts", parts},
           {"materials", materials},
           {"has_uvs", t.uvs.cols() > 0},
+          {"has_occlusion", t.occlusion.size() > 0},
           {"textures", textures}};
+}
+
+json FaceModelFile::AddRigidGroups(const DerivedVertices& derived, base::ContainerWriter& arrays) {
+  if (derived.offsets.cols() > 0) {
+    arrays.Add<double>("derived_offsets", std::span(derived.offsets.data(), std::size_t(derived.offsets.size())),
+                       {3, static_cast<std::uint64_t>(derived.offsets.cols())});
+  }
+  json groups = json::array();
+  std::vector<std::uint32_t> anchors;
+  for (const RigidDerivedGroup& g : derived.rigid) {
+    const bool eye = g.kind == RigidDerivedGroup::Kind::kEye;
+    groups.push_back({{"name", g.name},
+                      {"kind", eye ? "eye" : "follow_anchors"},
+                      {"first", g.first},
+                      {"count", g.count},
+                      {"anchor_count", g.anchors.size()},
+                      {"pivot", {g.pivot.x(), g.pivot.y(), g.pivot.z()}}});
+    for (int a : g.anchors) anchors.push_back(static_cast<std::uint32_t>(a));
+  }
+  if (!anchors.empty()) arrays.Add<std::uint32_t>("rigid_anchors", anchors, {anchors.size()});
+  return groups;
 }
 
 void FaceModelFile::AddDerivedWeights(const DerivedVertices& derived, base::ContainerWriter& arrays) {
@@ -118,6 +172,8 @@ void FaceModelFile::Save(const FaceModel& m, const std::filesystem::path& path) 
   arrays.AddMatrix("marker_basis", m.marker_basis_);
   json topology = TopologyHeader(m.topology_, arrays);
   AddDerivedWeights(m.derived_, arrays);
+  json rigid_groups = AddRigidGroups(m.derived_, arrays);
+  if (m.blink_shape_.size() > 0) arrays.AddVector("blink_shape", m.blink_shape_);
 
   json markers = json::array();
   for (const MarkerBinding& b : m.markers_) {
@@ -144,6 +200,9 @@ void FaceModelFile::Save(const FaceModel& m, const std::filesystem::path& path) 
         {"ridge_relative", m.ridge_relative_},
         {"pinv_tolerance", m.pinv_tolerance_}}},
       {"topology", std::move(topology)},
+      {"has_derived_offsets", m.derived_.offsets.cols() > 0},
+      {"rigid_groups", std::move(rigid_groups)},
+      {"has_blink_shape", m.blink_shape_.size() > 0},
   };
   arrays.Write(path, kFaceModelKind, std::move(header));
 }
@@ -178,7 +237,7 @@ void FaceModelFile::ReadEstimator(const base::HeaderFields& h, FaceModel& m) {
   m.pinv_tolerance_ = est.Get<double>("pinv_tolerance");
 }
 
-void FaceModelFile::ReadMaterials(const base::HeaderFields& topo, render::MeshTopology& t) {
+void FaceModelFile::ReadMaterials(const base::HeaderFields& topo, std::uint32_t version, render::MeshTopology& t) {
   for (const base::HeaderFields& material : topo.Objects("materials")) {
     render::Material mat;
     mat.name = material.Get<std::string>("name");
@@ -189,6 +248,20 @@ void FaceModelFile::ReadMaterials(const base::HeaderFields& topo, render::MeshTo
     mat.wrap = material.Get<float>("wrap");
     mat.texture = material.Get<int>("texture");
     mat.double_sided = material.Get<bool>("double_sided");
+    if (version >= 2) {
+      const auto mode = material.Get<std::string>("alpha_mode");
+      if (mode == "opaque") {
+        mat.alpha_mode = render::AlphaMode::kOpaque;
+      } else if (mode == "mask") {
+        mat.alpha_mode = render::AlphaMode::kMask;
+      } else if (mode == "blend") {
+        mat.alpha_mode = render::AlphaMode::kBlend;
+      } else {
+        material.Fail("alpha_mode", "is '" + mode + "'");
+      }
+      mat.alpha_cutoff = material.Get<float>("alpha_cutoff");
+      mat.draw_order = material.Get<int>("draw_order");
+    }
     t.materials.push_back(std::move(mat));
   }
 }
@@ -235,6 +308,11 @@ void FaceModelFile::ReadTextures(base::ContainerReader& r, const base::HeaderFie
     if (im.width < 0 || im.height < 0) textures[i].Fail("width", "texture size is negative");
     im.rgb = r.ReadArray<std::uint8_t>("texture" + std::to_string(i), {im.height, im.width, 3},
                                        base::ArrayOrder::kRowMajor);
+    if (r.version() >= 2 && textures[i].Get<bool>("has_alpha")) {
+      im.alpha = r.ReadArray<std::uint8_t>("texture" + std::to_string(i) + "_alpha", {im.height, im.width},
+                                           base::ArrayOrder::kRowMajor);
+      if (im.alpha.empty()) textures[i].Fail("has_alpha", "is true for an empty texture");
+    }
     t.textures.push_back(std::move(im));
   }
   for (const render::Material& mat : t.materials) {
@@ -306,16 +384,78 @@ FaceModel FaceModelFile::Load(const std::filesystem::path& path) {
   const base::HeaderFields topo = h.Object("topology");
   t.vertex_count = topo.Get<int>("vertex_count");
   if (t.vertex_count != n + d) topo.Fail("vertex_count", "is not vertex_count + derived_count");
-  ReadMaterials(topo, t);
+  ReadMaterials(topo, r.version(), t);
   ReadParts(r, topo, t);
   if (topo.Get<bool>("has_uvs")) {
     const std::vector<float> uvs = r.ReadArray<float>("uvs", {2, t.vertex_count});
     t.uvs = Eigen::Map<const Eigen::Matrix2Xf>(uvs.data(), 2, t.vertex_count);
   }
   ReadTextures(r, topo, t);
+  if (r.version() >= 2 && topo.Get<bool>("has_occlusion")) {
+    const std::vector<float> occlusion = r.ReadArray<float>("occlusion", {t.vertex_count});
+    t.occlusion = Eigen::Map<const Eigen::VectorXf>(occlusion.data(), t.vertex_count);
+    for (Eigen::Index v = 0; v < t.occlusion.size(); ++v) {
+      if (!(t.occlusion(v) >= 0.0f && t.occlusion(v) <= 1.0f)) {
+        r.Fail("array 'occlusion'", "value " + std::to_string(v) + " is not in [0, 1]");
+      }
+    }
+  }
   ReadDerivedWeights(r, n, d, m);
+  if (r.version() >= 2) ReadFormat2Fields(r, h, n, d, m);
   r.Finish();
+  m.PrepareRigidGroups();
   return m;
+}
+
+/// Derived offsets, rigid groups and the blink shape (format 2; a format-1 file has none).
+void FaceModelFile::ReadFormat2Fields(base::ContainerReader& r, const base::HeaderFields& h, std::int64_t n,
+                                      std::int64_t d, FaceModel& m) {
+  if (h.Get<bool>("has_derived_offsets")) {
+    if (d == 0) h.Fail("has_derived_offsets", "is true without derived vertices");
+    const std::vector<double> offsets = r.ReadArray<double>("derived_offsets", {3, d});
+    m.derived_.offsets = Eigen::Map<const Eigen::Matrix3Xd>(offsets.data(), 3, d);
+  }
+  std::uint64_t anchor_total = 0;
+  std::vector<std::pair<std::int64_t, std::int64_t>> ranges;
+  for (const base::HeaderFields& group : h.Objects("rigid_groups")) {
+    RigidDerivedGroup g;
+    g.name = group.Get<std::string>("name");
+    const auto kind = group.Get<std::string>("kind");
+    if (kind == "eye") {
+      g.kind = RigidDerivedGroup::Kind::kEye;
+    } else if (kind != "follow_anchors") {
+      group.Fail("kind", "is '" + kind + "'");
+    }
+    const auto first = group.Get<std::int64_t>("first");
+    const auto count = group.Get<std::int64_t>("count");
+    if (count < 1 || first < 0 || first > d - count) group.Fail("first", "rows are not inside the derived rows");
+    for (const auto& [a, b] : ranges) {
+      if (first < b && a < first + count) group.Fail("first", "rows overlap another group's");
+    }
+    ranges.emplace_back(first, first + count);
+    g.first = static_cast<int>(first);
+    g.count = static_cast<int>(count);
+    const auto anchors = group.Get<std::uint64_t>("anchor_count");
+    if (g.kind == RigidDerivedGroup::Kind::kFollowAnchors ? anchors < 3 : anchors != 0) {
+      group.Fail("anchor_count", "is " + std::to_string(anchors) + " for a group of kind '" + kind + "'");
+    }
+    g.anchors.resize(anchors);
+    anchor_total += anchors;
+    const auto pivot = group.Get<std::array<double, 3>>("pivot");
+    g.pivot = Eigen::Vector3d(pivot[0], pivot[1], pivot[2]);
+    m.derived_.rigid.push_back(std::move(g));
+  }
+  if (anchor_total > 0) {
+    const auto anchors = r.ReadArray<std::uint32_t>("rigid_anchors", {static_cast<std::int64_t>(anchor_total)});
+    std::size_t at = 0;
+    for (RigidDerivedGroup& g : m.derived_.rigid) {
+      for (int& a : g.anchors) {
+        if (anchors[at] >= n) r.Fail("array 'rigid_anchors'", "entry " + std::to_string(at) + " is not a model vertex");
+        a = static_cast<int>(anchors[at++]);
+      }
+    }
+  }
+  if (h.Get<bool>("has_blink_shape")) m.blink_shape_ = r.ReadVector("blink_shape", 3 * n);
 }
 
 FaceModel FaceModel::Load(const std::filesystem::path& path) { return FaceModelFile::Load(path); }

@@ -66,6 +66,12 @@ face::FaceModelSource MakeRichSource() {
   }
   src.derived.weights.resize(kDerived, kVertices);
   src.derived.weights.setFromTriplets(w.begin(), w.end());
+  src.derived.offsets.resize(3, kDerived);
+  for (int i = 0; i < src.derived.offsets.size(); ++i) src.derived.offsets(i) = normal(rng);
+  src.derived.rigid.push_back({"eye_l", face::RigidDerivedGroup::Kind::kEye, 0, 2, {}, {1.5, -2.25, 3.125}});
+  src.derived.rigid.push_back({"lower_teeth", face::RigidDerivedGroup::Kind::kFollowAnchors, 3, 3, {40, 44, 48, 52}, {}});
+  src.blink_shape.resize(3 * kVertices);
+  for (int i = 0; i < src.blink_shape.size(); ++i) src.blink_shape(i) = normal(rng);
 
   render::MeshTopology& t = src.topology;
   t.vertex_count = kVertices + kDerived;
@@ -78,7 +84,12 @@ face::FaceModelSource MakeRichSource() {
   t.materials[1].shininess = 33.3f;
   t.materials[1].wrap = 0.1f;
   t.materials[1].double_sided = true;
+  t.materials[1].alpha_mode = render::AlphaMode::kBlend;
+  t.materials[1].draw_order = 5;
   t.materials[2].name = "hidden";
+  t.materials[2].alpha_mode = render::AlphaMode::kMask;
+  t.materials[2].alpha_cutoff = 0.25f;
+  t.materials[2].draw_order = -3;
   std::uniform_int_distribution<int> vertex(0, t.vertex_count - 1);
   for (int p = 0; p < 3; ++p) {
     render::MeshPart part{"part" + std::to_string(p), 2 - p, {}};
@@ -92,8 +103,28 @@ face::FaceModelSource MakeRichSource() {
     im.width = 5 + tex;
     im.height = 3;
     for (int i = 0; i < im.width * im.height * 3; ++i) im.rgb.push_back(static_cast<std::uint8_t>(rng()));
+    if (tex == 1)
+      for (int i = 0; i < im.width * im.height; ++i) im.alpha.push_back(static_cast<std::uint8_t>(rng()));
     t.textures.push_back(im);
   }
+  t.occlusion.resize(t.vertex_count);
+  for (int i = 0; i < t.vertex_count; ++i) t.occlusion(i) = static_cast<float>(uniform(rng));
+  return src;
+}
+
+/// What MakeRichSource has of format 1 only: no offsets, rigid groups, blink, alpha, occlusion.
+face::FaceModelSource MakeFormat1Source() {
+  face::FaceModelSource src = MakeRichSource();
+  src.derived.offsets.resize(3, 0);
+  src.derived.rigid.clear();
+  src.blink_shape.resize(0);
+  for (auto& m : src.topology.materials) {
+    m.alpha_mode = render::AlphaMode::kOpaque;
+    m.alpha_cutoff = 0.5f;
+    m.draw_order = 0;
+  }
+  for (auto& im : src.topology.textures) im.alpha.clear();
+  src.topology.occlusion.resize(0);
   return src;
 }
 
@@ -196,16 +227,42 @@ TEST_F(FaceModelFileTest, SaveThenLoadIsBitIdenticalInEveryArrayAndField) {
     EXPECT_EQ(ta.materials[i].wrap, tb.materials[i].wrap);
     EXPECT_EQ(ta.materials[i].texture, tb.materials[i].texture);
     EXPECT_EQ(ta.materials[i].double_sided, tb.materials[i].double_sided);
+    EXPECT_EQ(ta.materials[i].alpha_mode, tb.materials[i].alpha_mode);
+    EXPECT_EQ(ta.materials[i].alpha_cutoff, tb.materials[i].alpha_cutoff);
+    EXPECT_EQ(ta.materials[i].draw_order, tb.materials[i].draw_order);
   }
+  EXPECT_EQ(ta.materials[2].alpha_mode, render::AlphaMode::kMask);
+  EXPECT_EQ(ta.occlusion, tb.occlusion);
+  EXPECT_EQ(tb.occlusion.size(), tb.vertex_count);
   EXPECT_EQ(ta.uvs, tb.uvs);
   ASSERT_EQ(ta.textures.size(), tb.textures.size());
   for (std::size_t i = 0; i < ta.textures.size(); ++i) {
     EXPECT_EQ(ta.textures[i].width, tb.textures[i].width);
     EXPECT_EQ(ta.textures[i].height, tb.textures[i].height);
     EXPECT_EQ(ta.textures[i].rgb, tb.textures[i].rgb);
+    EXPECT_EQ(ta.textures[i].alpha, tb.textures[i].alpha);
   }
+  EXPECT_TRUE(tb.textures[1].has_alpha());
   EXPECT_EQ(Eigen::MatrixXd(a.derived().weights), Eigen::MatrixXd(b.derived().weights));
   EXPECT_EQ(a.derived().weights.nonZeros(), b.derived().weights.nonZeros());
+  EXPECT_EQ(a.derived().offsets, b.derived().offsets);
+  EXPECT_EQ(b.derived().offsets.cols(), kDerived);
+  ASSERT_EQ(a.derived().rigid.size(), b.derived().rigid.size());
+  for (std::size_t i = 0; i < a.derived().rigid.size(); ++i) {
+    const face::RigidDerivedGroup &ga = a.derived().rigid[i], &gb = b.derived().rigid[i];
+    EXPECT_EQ(ga.name, gb.name);
+    EXPECT_EQ(ga.kind, gb.kind);
+    EXPECT_EQ(ga.first, gb.first);
+    EXPECT_EQ(ga.count, gb.count);
+    EXPECT_EQ(ga.anchors, gb.anchors);
+    EXPECT_EQ(ga.pivot, gb.pivot);
+  }
+  EXPECT_EQ(a.blink_shape(), b.blink_shape());
+  EXPECT_EQ(b.blink_shape().size(), 3 * kVertices);
+  const face::RenderExtras extras{.blink = 0.7, .gaze_yaw_deg = 12.0, .gaze_pitch_deg = -5.0};
+  EXPECT_EQ(a.RenderPositions(a.mean(), extras), b.RenderPositions(b.mean(), extras));
+  const Eigen::VectorXd jawed = a.ShapeFromCoefficients(a.posture_coefficients().col(5));
+  EXPECT_EQ(a.RenderPositions(jawed, extras), b.RenderPositions(jawed, extras));
   // And the loaded model computes the same thing.
   const Eigen::VectorXd p = a.FaceMarkersOfShape(a.ShapeFromCoefficients(a.posture_coefficients().col(2)));
   EXPECT_EQ(a.RenderPositions(a.ShapeFromFaceMarkers(p)), b.RenderPositions(b.ShapeFromFaceMarkers(p)));
@@ -217,7 +274,7 @@ TEST_F(FaceModelFileTest, SaveThenLoadIsBitIdenticalInEveryArrayAndField) {
 TEST_F(FaceModelFileTest, FileStartsWithMagicVersionAndEndsWithCrc32) {
   ASSERT_GT(bytes_.size(), 36u);
   EXPECT_EQ(std::string(reinterpret_cast<const char*>(bytes_.data()), 16), std::string("VIAFACE\0FACEMODL", 16));
-  EXPECT_EQ(At<std::uint32_t>(bytes_, 16), 1u);
+  EXPECT_EQ(At<std::uint32_t>(bytes_, 16), 2u);
   EXPECT_EQ(At<std::uint32_t>(bytes_, 20), 0u);
   const auto header_bytes = At<std::uint64_t>(bytes_, 24);
   const std::string header(reinterpret_cast<const char*>(bytes_.data()) + 32, header_bytes);
@@ -269,11 +326,11 @@ TEST_F(FaceModelFileTest, WrongMagicIsRejected) {
 
 TEST_F(FaceModelFileTest, FutureVersionIsRejectedWithTheVersionNumbers) {
   std::vector<std::uint8_t> future = bytes_;
-  const std::uint32_t version = 2;
+  const std::uint32_t version = 3;
   std::memcpy(future.data() + 16, &version, 4);
   const fs::path bad = dir_ / "future.vfm";
   WriteBytes(bad, future);
-  ExpectLoadFails(bad, "was written by a newer viaface (format 2); this build reads format 1");
+  ExpectLoadFails(bad, "was written by a newer viaface (format 3); this build reads formats 1 to 2");
 }
 
 TEST_F(FaceModelFileTest, MissingFileIsRejected) { ExpectLoadFails(dir_ / "nowhere.vfm", "no such file"); }
@@ -301,7 +358,7 @@ std::vector<std::uint8_t> WithHeader(const std::vector<std::uint8_t>& bytes,
 TEST_F(FaceModelFileTest, FieldsTheReaderDoesNotKnowAndDisorderedWeightsAreRefused) {
   const fs::path bad = dir_ / "bad.vfm";
   WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["topology"]["lighting"] = "soft"; }));
-  ExpectLoadFails(bad, "header field 'topology.lighting': is not a field of a format-1 face-model file");
+  ExpectLoadFails(bad, "header field 'topology.lighting': is not a field of a format-2 face-model file");
   WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["markers"][3]["role"] = "nose"; }));
   ExpectLoadFails(bad, "header field 'markers[3].role': is 'nose'");
   WriteBytes(bad, WithHeader(bytes_, [](nlohmann::json& h) { h["total_variance"] = 7; }));
@@ -321,6 +378,59 @@ TEST_F(FaceModelFileTest, FieldsTheReaderDoesNotKnowAndDisorderedWeightsAreRefus
   std::memcpy(swapped.data() + swapped.size() - 4, &crc, 4);
   WriteBytes(bad, swapped);
   ExpectLoadFails(bad, "array 'derived_rows': entry 1 does not follow entry 0 in row-major order");
+}
+
+/// A format-1 file, as format-1 viaface wrote it: the format-2 file of a model with none of the
+/// new data, less the header fields format 1 did not have, with version 1 (CRC repaired).
+std::vector<std::uint8_t> AsFormat1(const std::vector<std::uint8_t>& format2) {
+  std::vector<std::uint8_t> bytes = WithHeader(format2, [](nlohmann::json& h) {
+    h.erase("has_derived_offsets");
+    h.erase("rigid_groups");
+    h.erase("has_blink_shape");
+    h["topology"].erase("has_occlusion");
+    for (auto& texture : h["topology"]["textures"]) texture.erase("has_alpha");
+    for (auto& material : h["topology"]["materials"]) {
+      material.erase("alpha_mode");
+      material.erase("alpha_cutoff");
+      material.erase("draw_order");
+    }
+  });
+  const std::uint32_t version = 1;
+  std::memcpy(bytes.data() + 16, &version, 4);
+  const std::uint32_t crc = ReferenceCrc32(bytes.data(), bytes.size() - 4);
+  std::memcpy(bytes.data() + bytes.size() - 4, &crc, 4);
+  return bytes;
+}
+
+TEST_F(FaceModelFileTest, FormatOneFileStillLoadsWithTheNewFieldsEmpty) {
+  const face::FaceModel old = face::FaceModel::Build(MakeFormat1Source());
+  old.Save(dir_ / "plain.vfm");
+  const fs::path v1 = dir_ / "format1.vfm";
+  WriteBytes(v1, AsFormat1(ReadBytes(dir_ / "plain.vfm")));
+  ASSERT_EQ(At<std::uint32_t>(ReadBytes(v1), 16), 1u);
+  const face::FaceModel loaded = face::FaceModel::Load(v1);
+  EXPECT_EQ(loaded.mean(), old.mean());
+  EXPECT_EQ(loaded.estimator(), old.estimator());
+  EXPECT_EQ(loaded.topology().parts.size(), old.topology().parts.size());
+  EXPECT_EQ(loaded.topology().textures[0].rgb, old.topology().textures[0].rgb);
+  EXPECT_EQ(Eigen::MatrixXd(loaded.derived().weights), Eigen::MatrixXd(old.derived().weights));
+  EXPECT_EQ(loaded.derived().offsets.size(), 0);
+  EXPECT_TRUE(loaded.derived().rigid.empty());
+  EXPECT_EQ(loaded.blink_shape().size(), 0);
+  EXPECT_EQ(loaded.topology().occlusion.size(), 0);
+  for (const auto& im : loaded.topology().textures) EXPECT_FALSE(im.has_alpha());
+  for (const auto& m : loaded.topology().materials) {
+    EXPECT_EQ(m.alpha_mode, render::AlphaMode::kOpaque);
+    EXPECT_EQ(m.draw_order, 0);
+  }
+  EXPECT_EQ(loaded.RenderPositions(loaded.mean()), old.RenderPositions(old.mean()));
+  // Saved again it is a format-2 file, byte for byte what the model saves.
+  loaded.Save(dir_ / "again.vfm");
+  EXPECT_EQ(ReadBytes(dir_ / "again.vfm"), ReadBytes(dir_ / "plain.vfm"));
+  // A format-1 file carrying a format-2 field is not canonical format 1.
+  std::vector<std::uint8_t> extra = WithHeader(ReadBytes(v1), [](nlohmann::json& h) { h["has_blink_shape"] = false; });
+  WriteBytes(v1, extra);
+  ExpectLoadFails(v1, "header field 'has_blink_shape': is not a field of a format-1 face-model file");
 }
 
 TEST_F(FaceModelFileTest, SaveIsAtomicAndLeavesNoTemporaryFile) {

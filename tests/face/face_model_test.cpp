@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <Eigen/LU>
 #include <Eigen/SVD>
 #include <cmath>
@@ -417,6 +418,108 @@ TEST(FaceModel, RenderPositionsAppendDerivedVertices) {
   EXPECT_LT((positions.col(kVertices + 1).cast<double>() - shape.segment<3>(36)).norm(), 1e-4);
 }
 
+// ---- Rigid derived groups, blink ----
+
+/// MakeSource plus derived rows: 0 … 5 an eye (weight 1 on vertex 160, offsets on a 12 mm
+/// sphere about a pivot 5 mm off the vertex: ±x, ±y, ±z), 6 … 13 a "jaw" following anchors
+/// 150 … 157 (barycentric on three of them plus offsets), 14 an ordinary row.
+face::FaceModelSource MakeRigidSource() {
+  face::FaceModelSource src = MakeSource();
+  const Eigen::Vector3d centre(0.0, 0.0, 5.0);
+  const double radius = 12.0;
+  std::vector<Eigen::Triplet<double>> w;
+  src.derived.offsets.resize(3, 15);
+  const Eigen::Vector3d dirs[6] = {Eigen::Vector3d::UnitX(), -Eigen::Vector3d::UnitX(), Eigen::Vector3d::UnitY(),
+                                   -Eigen::Vector3d::UnitY(), Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ()};
+  for (int r = 0; r < 6; ++r) {
+    w.emplace_back(r, 160, 1.0);
+    src.derived.offsets.col(r) = centre + radius * dirs[r];
+  }
+  for (int r = 6; r < 14; ++r) {
+    w.emplace_back(r, 150 + (r % 3), 0.5);
+    w.emplace_back(r, 153 + (r % 4), 0.3);
+    w.emplace_back(r, 157, 0.2);
+    src.derived.offsets.col(r) = Eigen::Vector3d(r, -2.0 * r, 0.5 * r);
+  }
+  w.emplace_back(14, 170, 1.0);
+  src.derived.offsets.col(14).setZero();
+  src.derived.weights.resize(15, kVertices);
+  src.derived.weights.setFromTriplets(w.begin(), w.end());
+  const Eigen::Vector3d mean160 = src.postures.block(3 * 160, 0, 3, src.postures.cols()).rowwise().mean();
+  RigidDerivedGroup eye{"eye_l", RigidDerivedGroup::Kind::kEye, 0, 6, {}, mean160 + centre};
+  RigidDerivedGroup jaw{"lower_teeth", RigidDerivedGroup::Kind::kFollowAnchors, 6, 8, {150, 151, 152, 153, 154, 155, 156, 157}, {}};
+  src.derived.rigid = {eye, jaw};
+  src.topology.vertex_count = kVertices + 15;
+  return src;
+}
+
+TEST(FaceModel, LowerTeethFollowTheirAnchorsRigidlyFromTheMeanShape) {
+  const face::FaceModelSource src = MakeRigidSource();
+  const face::FaceModel model = face::FaceModel::Build(src);
+  // Turn the anchors 15° about an oblique axis through a point, and shift them.
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(15.0 * M_PI / 180.0, Eigen::Vector3d(1, 0.3, 0.2).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(3.0, -12.0, 4.0);
+  Eigen::VectorXd shape = model.mean();
+  for (int v = 150; v <= 157; ++v) shape.segment<3>(3 * v) = r * model.mean().segment<3>(3 * v) + t;
+  const Eigen::Matrix3Xf at_mean = model.RenderPositions(model.mean());
+  const Eigen::Matrix3Xf moved = model.RenderPositions(shape);
+  for (int row = 6; row < 14; ++row) {
+    const Eigen::Vector3d expected = r * at_mean.col(kVertices + row).cast<double>() + t;
+    EXPECT_LT((moved.col(kVertices + row).cast<double>() - expected).norm(), 1e-3) << "row " << row;
+    for (int other = 6; other < row; ++other) {
+      EXPECT_NEAR((moved.col(kVertices + row) - moved.col(kVertices + other)).norm(),
+                  (at_mean.col(kVertices + row) - at_mean.col(kVertices + other)).norm(), 1e-3);
+    }
+  }
+  // Their weights alone would shear them: the plain row 14 and the eye still follow weights.
+  EXPECT_LT((moved.col(kVertices + 14).cast<double>() - shape.segment<3>(3 * 170)).norm(), 1e-4);
+  // A posture of the model is reproduced in the rest of the mesh.
+  EXPECT_EQ(moved.leftCols(kVertices), Eigen::Map<const Eigen::Matrix3Xd>(shape.data(), 3, kVertices).cast<float>());
+}
+
+TEST(FaceModel, EyesTurnAboutTheirPivotByGazeYawTowardsPlusXAndPitchUp) {
+  const face::FaceModelSource src = MakeRigidSource();
+  const face::FaceModel model = face::FaceModel::Build(src);
+  const Eigen::Vector3d pivot = src.derived.rigid[0].pivot;
+  const Eigen::Matrix3Xf rest = model.RenderPositions(model.mean());
+  const Eigen::Vector3d front = rest.col(kVertices + 4).cast<double>();  // the +z row: the gaze
+  EXPECT_LT((front - pivot - Eigen::Vector3d(0, 0, 12)).norm(), 1e-4);
+  auto gaze_of = [&](const Eigen::Matrix3Xf& p, const Eigen::Vector3d& centre) {
+    return Eigen::Vector3d((p.col(kVertices + 4).cast<double>() - centre).normalized());
+  };
+  const double deg = M_PI / 180.0;
+  const Eigen::Matrix3Xf yawed = model.RenderPositions(model.mean(), {.gaze_yaw_deg = 20.0});
+  EXPECT_LT((gaze_of(yawed, pivot) - Eigen::Vector3d(std::sin(20 * deg), 0, std::cos(20 * deg))).norm(), 1e-5);
+  const Eigen::Matrix3Xf pitched = model.RenderPositions(model.mean(), {.gaze_pitch_deg = 10.0});
+  EXPECT_LT((gaze_of(pitched, pivot) - Eigen::Vector3d(0, std::sin(10 * deg), std::cos(10 * deg))).norm(), 1e-5);
+  const Eigen::Matrix3Xf both = model.RenderPositions(model.mean(), {.gaze_yaw_deg = -30.0, .gaze_pitch_deg = 15.0});
+  EXPECT_LT((gaze_of(both, pivot) -
+             Eigen::Vector3d(std::sin(-30 * deg) * std::cos(15 * deg), std::sin(15 * deg), std::cos(-30 * deg) * std::cos(15 * deg)))
+                .norm(),
+            1e-5);
+  // The eye is rigid: every row stays 12 mm from the pivot; the jaw group does not turn.
+  for (int row = 0; row < 6; ++row) EXPECT_NEAR((both.col(kVertices + row).cast<double>() - pivot).norm(), 12.0, 1e-4);
+  EXPECT_EQ(both.col(kVertices + 7), rest.col(kVertices + 7));
+  // The pivot rides with the vertex the eye hangs on.
+  Eigen::VectorXd shifted = model.mean();
+  shifted.segment<3>(3 * 160) += Eigen::Vector3d(1.0, 2.0, -3.0);
+  const Eigen::Matrix3Xf carried = model.RenderPositions(shifted, {.gaze_yaw_deg = 20.0});
+  EXPECT_LT((gaze_of(carried, pivot + Eigen::Vector3d(1, 2, -3)) - gaze_of(yawed, pivot)).norm(), 1e-5);
+}
+
+TEST(FaceModel, BlinkAddsTheScaledBlinkShapeBeforeTheDerivedRows) {
+  face::FaceModelSource src = MakeRigidSource();
+  src.blink_shape = Eigen::VectorXd::Zero(3 * kVertices);
+  src.blink_shape(3 * 170 + 1) = -8.0;  // vertex 170 down 8 mm; row 14 rides on it
+  const face::FaceModel model = face::FaceModel::Build(src);
+  EXPECT_EQ(model.blink_shape(), src.blink_shape);
+  const Eigen::Matrix3Xf open = model.RenderPositions(model.mean());
+  const Eigen::Matrix3Xf half = model.RenderPositions(model.mean(), {.blink = 0.5});
+  EXPECT_NEAR(half(1, 170) - open(1, 170), -4.0, 1e-4);
+  EXPECT_NEAR(half(1, kVertices + 14) - open(1, kVertices + 14), -4.0, 1e-4);
+  EXPECT_EQ(half.col(171), open.col(171));
+}
+
 // ---- Validation ----
 
 void ExpectBuildFails(face::FaceModelSource src, const std::string& fragment) {
@@ -469,6 +572,36 @@ TEST(FaceModel, BuildRejectsInconsistentSources) {
     face::FaceModelSource s = MakeSource();
     s.markers[3].name = s.markers[0].name;
     ExpectBuildFails(s, "used twice");
+  }
+  {
+    face::FaceModelSource s = MakeRigidSource();
+    s.derived.rigid[1].first = 4;  // overlaps the eye's rows 0 … 5
+    ExpectBuildFails(s, "belong to two groups");
+  }
+  {
+    face::FaceModelSource s = MakeRigidSource();
+    s.derived.rigid[1].count = 20;
+    ExpectBuildFails(s, "rigid group 'lower_teeth'");
+  }
+  {
+    face::FaceModelSource s = MakeRigidSource();
+    s.derived.rigid[1].anchors = {150, 151};
+    ExpectBuildFails(s, "at least 3 anchors");
+  }
+  {
+    face::FaceModelSource s = MakeRigidSource();
+    s.derived.offsets.resize(3, 14);
+    ExpectBuildFails(s, "derived offsets");
+  }
+  {
+    face::FaceModelSource s = MakeSource();
+    s.blink_shape = Eigen::VectorXd::Zero(3 * kVertices - 3);
+    ExpectBuildFails(s, "blink shape");
+  }
+  {
+    face::FaceModelSource s = MakeSource();
+    s.topology.occlusion = Eigen::VectorXf::Constant(kVertices, 1.5f);
+    ExpectBuildFails(s, "occlusion of vertex 0");
   }
 }
 

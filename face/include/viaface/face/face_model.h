@@ -151,13 +151,26 @@ class FaceModel {
   /// f = μ + U A (p − μp) (eq. 15).
   Eigen::VectorXd ShapeFromFaceMarkers(const Eigen::VectorXd& face_markers) const;
   /// Render positions, 3 × (N + D): the model's vertices then the derived ones, with the blink
-  /// and gaze of `extras` applied (blink_shape scaled by extras.blink, eyes turned).
+  /// and gaze of `extras` applied (blink_shape scaled by extras.blink, eyes turned), and the
+  /// rigid groups moved rigidly (see RigidDerivedGroup; ApplyRigidGroups in face_model.cpp).
   Eigen::Matrix3Xf RenderPositions(const Eigen::VectorXd& shape, const RenderExtras& extras = {}) const;
   /// 3N displacement that closes the lids (empty when the face has none: blinks are then off).
   const Eigen::VectorXd& blink_shape() const { return blink_shape_; }
 
  private:
   FaceModel() = default;
+  /// What RenderPositions needs of each rigid group that does not change per frame (mean-shape
+  /// positions), so a frame costs a few µs per group. Called by Build and Load.
+  void PrepareRigidGroups();
+  void ApplyRigidGroups(const Eigen::Map<const Eigen::Matrix3Xd>& model, const RenderExtras& extras,
+                        Eigen::Matrix3Xd& derived) const;
+  struct RigidCache {
+    Eigen::Matrix3Xd anchors_mean;  // kFollowAnchors: 3 × A, the anchors in the mean shape
+    Eigen::Matrix3Xd rows_mean;     // kFollowAnchors: 3 × count, the group's rows in the mean shape
+    Eigen::Vector3d centroid_mean = Eigen::Vector3d::Zero();  // kEye: the rows' centroid in the mean shape
+  };
+  std::vector<RigidCache> rigid_cache_;  // parallel to derived_.rigid
+
   std::string name_, units_note_;
   std::vector<std::string> posture_names_;
   Eigen::VectorXd mean_, variance_, marker_mean_, blink_shape_;
