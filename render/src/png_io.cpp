@@ -5,6 +5,7 @@ extern "C" {
 #include <libavutil/error.h>
 #include <libavutil/frame.h>
 #include <libavutil/imgutils.h>
+#include <libavutil/pixdesc.h>
 #include <libswscale/swscale.h>
 }
 
@@ -65,19 +66,31 @@ std::vector<std::uint8_t> EncodePng(const std::filesystem::path& path, const Ima
   FramePtr frame(av_frame_alloc());
   PacketPtr packet(av_packet_alloc());
   if (!context || !frame || !packet) Fail(path, "encoding", "out of memory");
+  const bool alpha = image.has_alpha();
+  const AVPixelFormat format = alpha ? AV_PIX_FMT_RGBA : AV_PIX_FMT_RGB24;
   context->width = image.width;
   context->height = image.height;
-  context->pix_fmt = AV_PIX_FMT_RGB24;
+  context->pix_fmt = format;
   context->time_base = {1, 1};
   if (const int error = avcodec_open2(context.get(), codec, nullptr); error < 0)
     Fail(path, "encoding", "opening the PNG encoder: " + AvText(error));
 
-  // Wrap the image's rows without copying: RGB24 with a stride of 3 × width.
-  frame->format = AV_PIX_FMT_RGB24;
+  // Wrap the image's rows without copying: RGB24 with a stride of 3 × width; with alpha, the
+  // planes interleaved into RGBA first.
+  std::vector<std::uint8_t> rgba;
+  if (alpha) {
+    const std::size_t pixels = std::size_t(image.width) * image.height;
+    rgba.resize(4 * pixels);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      std::memcpy(&rgba[4 * i], &image.rgb[3 * i], 3);
+      rgba[4 * i + 3] = image.alpha[i];
+    }
+  }
+  frame->format = format;
   frame->width = image.width;
   frame->height = image.height;
-  frame->data[0] = const_cast<std::uint8_t*>(image.rgb.data());
-  frame->linesize[0] = 3 * image.width;
+  frame->data[0] = alpha ? rgba.data() : const_cast<std::uint8_t*>(image.rgb.data());
+  frame->linesize[0] = (alpha ? 4 : 3) * image.width;
   std::vector<std::uint8_t> bytes;
   int error = avcodec_send_frame(context.get(), frame.get());
   if (error >= 0) error = avcodec_send_frame(context.get(), nullptr);  // flush
@@ -91,11 +104,28 @@ std::vector<std::uint8_t> EncodePng(const std::filesystem::path& path, const Ima
   return bytes;
 }
 
+/// Whether the decoded PNG carries transparency: an alpha channel (RGBA, grey + alpha, or the
+/// tRNS colour key FFmpeg turns into one), or a palette with an entry that is not opaque (tRNS
+/// on a palette image: FFmpeg's PAL8 palette is 0xAARRGGBB words).
+bool HasAlpha(const AVFrame& frame) {
+  const auto format = AVPixelFormat(frame.format);
+  if (format == AV_PIX_FMT_PAL8) {
+    const auto* palette = reinterpret_cast<const std::uint32_t*>(frame.data[1]);
+    if (palette == nullptr) return false;
+    for (int i = 0; i < 256; ++i)
+      if ((palette[i] >> 24) != 0xFF) return true;
+    return false;
+  }
+  const AVPixFmtDescriptor* descriptor = av_pix_fmt_desc_get(format);
+  return descriptor != nullptr && (descriptor->flags & AV_PIX_FMT_FLAG_ALPHA) != 0;
+}
+
 }  // namespace
 
 void WritePng(const std::filesystem::path& path, const Image& image) {
   assert(image.width > 0 && image.height > 0);
   assert(image.rgb.size() == std::size_t(3) * image.width * image.height);
+  assert(!image.has_alpha() || image.alpha.size() == std::size_t(image.width) * image.height);
   const std::vector<std::uint8_t> bytes = EncodePng(path, image);
 
   base::AtomicOutputFile out(path);
@@ -140,21 +170,46 @@ Image ReadPng(const std::filesystem::path& path) {
   Image image;
   image.width = frame->width;
   image.height = frame->height;
-  image.rgb.resize(std::size_t(3) * image.width * image.height);
+  const std::size_t pixels = std::size_t(image.width) * image.height;
+  image.rgb.resize(3 * pixels);
   const auto format = AVPixelFormat(frame->format);
-  if (format == AV_PIX_FMT_RGB24) {
-    for (int y = 0; y < image.height; ++y)
-      std::memcpy(image.rgb.data() + std::size_t(3) * image.width * y, frame->data[0] + std::ptrdiff_t(frame->linesize[0]) * y,
-                  std::size_t(3) * image.width);
+  const bool alpha = HasAlpha(*frame);
+  if (format == AV_PIX_FMT_RGB24 || format == AV_PIX_FMT_RGBA) {
+    const int channels = format == AV_PIX_FMT_RGBA ? 4 : 3;
+    if (alpha) image.alpha.resize(pixels);
+    for (int y = 0; y < image.height; ++y) {
+      const std::uint8_t* row = frame->data[0] + std::ptrdiff_t(frame->linesize[0]) * y;
+      std::uint8_t* rgb = image.rgb.data() + std::size_t(3) * image.width * y;
+      if (channels == 3) {
+        std::memcpy(rgb, row, std::size_t(3) * image.width);
+        continue;
+      }
+      std::uint8_t* a = image.alpha.data() + std::size_t(image.width) * y;
+      for (int x = 0; x < image.width; ++x) {
+        std::memcpy(rgb + 3 * x, row + 4 * x, 3);
+        a[x] = row[4 * x + 3];
+      }
+    }
     return image;
   }
+  // Everything else (grey, grey + alpha, 16-bit, palette with or without tRNS) through swscale
+  // to RGBA or RGB.
+  const AVPixelFormat target = alpha ? AV_PIX_FMT_RGBA : AV_PIX_FMT_RGB24;
   std::unique_ptr<SwsContext, SwsFree> sws(sws_getContext(image.width, image.height, format, image.width, image.height,
-                                                          AV_PIX_FMT_RGB24, SWS_POINT, nullptr, nullptr, nullptr));
+                                                          target, SWS_POINT, nullptr, nullptr, nullptr));
   if (!sws)
     Fail(path, "decoding", std::string("cannot convert pixel format ") + std::to_string(format) + " to RGB");
-  std::uint8_t* dst[4] = {image.rgb.data(), nullptr, nullptr, nullptr};
-  int dst_stride[4] = {3 * image.width, 0, 0, 0};
+  std::vector<std::uint8_t> rgba(alpha ? 4 * pixels : 0);
+  std::uint8_t* dst[4] = {alpha ? rgba.data() : image.rgb.data(), nullptr, nullptr, nullptr};
+  int dst_stride[4] = {(alpha ? 4 : 3) * image.width, 0, 0, 0};
   sws_scale(sws.get(), frame->data, frame->linesize, 0, image.height, dst, dst_stride);
+  if (alpha) {
+    image.alpha.resize(pixels);
+    for (std::size_t i = 0; i < pixels; ++i) {
+      std::memcpy(&image.rgb[3 * i], &rgba[4 * i], 3);
+      image.alpha[i] = rgba[4 * i + 3];
+    }
+  }
   return image;
 }
 

@@ -7,14 +7,17 @@
 
 namespace viaface::render {
 
-/// Writes an 8-bit RGB PNG. Atomic: the bytes go to a temporary file beside `path`
+/// Writes an 8-bit RGB PNG, or RGBA when the image has an alpha plane. Atomic: the bytes go to a temporary file beside `path`
 /// ("./.<name>.tmp-XXXXXX") renamed onto `path` on success; on failure it is removed and an
 /// existing `path` is untouched. Throws InputError naming the file and the cause.
-/// Asserts a non-empty image whose rgb holds width × height × 3 bytes.
+/// Asserts a non-empty image whose rgb holds width × height × 3 bytes (and alpha, when not
+/// empty, width × height).
 void WritePng(const std::filesystem::path& path, const Image& image);
 
-/// Reads a PNG of any bit depth and colour type, converted to 8-bit RGB (alpha dropped,
-/// 16-bit channels rounded). Throws InputError naming the file for a missing, truncated or
+/// Reads a PNG of any bit depth and colour type, converted to 8-bit RGB (16-bit channels
+/// rounded). When the PNG has transparency — an alpha channel (RGBA, grey + alpha), a tRNS
+/// chunk (on a palette, grey or RGB image) — Image::alpha gets it (straight, 8-bit); otherwise
+/// alpha is left empty (opaque). Throws InputError naming the file for a missing, truncated or
 /// corrupt file.
 Image ReadPng(const std::filesystem::path& path);
 
