@@ -68,6 +68,8 @@ class ObjParser {
       Fail(max_vertex_line_, "vertex index " + std::to_string(max_vertex_ + 1) + " out of range (" +
                                  std::to_string(n) + " vertices)");
     if (options_.read_uvs && any_uv_) {
+      mesh_.texcoords = Eigen::Map<const Eigen::Matrix2Xf>(uv_.data(), 2, static_cast<Eigen::Index>(uv_.size() / 2));
+      mesh_.polygon_texcoords = std::move(corner_uv_);
       mesh_.uvs.setZero(2, n);
       for (int v = 0; v < n && v < static_cast<int>(vertex_uv_.size()); ++v) {
         const int t = vertex_uv_[v];
@@ -149,6 +151,7 @@ class ObjParser {
       }
       if (!rest.empty() && !IsSpace(rest.front())) Fail(line_, "malformed face token");
       face_.push_back(v);
+      if (options_.read_uvs) corner_uv_.push_back(t);
       if (t >= 0) AssignUv(v, t);
     }
     if (face_.size() < 3) Fail(line_, "a face needs at least 3 vertices, got " + std::to_string(face_.size()));
@@ -184,6 +187,7 @@ class ObjParser {
   std::vector<int> vertex_uv_;
   std::vector<bool> conflicted_;
   std::vector<int> face_;
+  std::vector<int> corner_uv_;  // per corner: vt index or -1
 };
 
 void AppendDouble(std::string& out, double value) {

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 
@@ -97,6 +98,31 @@ TEST(ObjIo, SlashedFaceTokensNegativeIndicesAndSeamUvsAreRead) {
   ASSERT_EQ(mesh.uvs.cols(), 4);
   EXPECT_FLOAT_EQ(mesh.uvs(0, 1), 1.0f);  // the first UV seen is kept
   EXPECT_EQ(mesh.uv_conflicts, 1);
+  // Per corner, every UV is kept as the file gives it (-1: the corner names none).
+  ASSERT_EQ(mesh.texcoords.cols(), 4);
+  EXPECT_EQ(mesh.texcoords.col(3), Eigen::Vector2f(0.5f, 0.5f));
+  EXPECT_EQ(mesh.polygon_texcoords, (std::vector<int>{0, 1, 2, -1, -1, -1, 3, 1, 2}));
+}
+
+TEST(ObjIoDataTest, MakeHumanBaseKeepsItsPerCornerUvs) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  const face::ObjMesh mesh = face::ReadObj(assets / "makehuman" / "base.obj");
+  EXPECT_EQ(mesh.vertex_count(), 19158);
+  EXPECT_EQ(mesh.texcoords.cols(), 21334);
+  ASSERT_EQ(mesh.polygon_texcoords.size(), mesh.polygon_vertices.size());
+  EXPECT_EQ(mesh.polygon_vertices.size(), 73944u);
+  // 2,262 vertices carry more than one UV (REPORT.md: UV seams); 30 corners have vt == v.
+  std::vector<std::vector<int>> uvs_of(mesh.vertex_count());
+  int same = 0;
+  for (std::size_t c = 0; c < mesh.polygon_vertices.size(); ++c) {
+    auto& list = uvs_of[mesh.polygon_vertices[c]];
+    if (std::find(list.begin(), list.end(), mesh.polygon_texcoords[c]) == list.end()) list.push_back(mesh.polygon_texcoords[c]);
+    same += mesh.polygon_vertices[c] == mesh.polygon_texcoords[c];
+  }
+  int seams = 0;
+  for (const auto& list : uvs_of) seams += list.size() > 1;
+  EXPECT_EQ(seams, 2262);
+  EXPECT_EQ(same, 30);
 }
 
 TEST(ObjIo, ErrorsNameTheFileAndLine) {

@@ -15,6 +15,13 @@ namespace viaface::face {
 struct ObjMesh {
   Eigen::Matrix3Xd positions;              // 3 × N, in mm once read with ObjReadOptions::scale_to_mm
   Eigen::Matrix2Xf uvs;                    // 2 × N, or 0 × 0 when the file has no usable `vt`
+                                           // (a vertex with several UVs keeps its first)
+  /// Per-corner UVs, as the file has them (a `vt` need not follow its `v`: MakeHuman's base.obj
+  /// splits 2,262 vertices at UV seams): every `vt` in file order, and per polygon corner
+  /// (parallel to polygon_vertices) the index of its `vt` or -1. Both empty when no face names
+  /// a `vt` (or read_uvs is off).
+  Eigen::Matrix2Xf texcoords;              // 2 × T
+  std::vector<int> polygon_texcoords;      // one per corner
   std::vector<int> polygon_offsets{0};     // P + 1: polygon p is polygon_vertices[offsets[p] .. offsets[p+1])
   std::vector<int> polygon_vertices;       // 0-based vertex indices
   std::vector<int> polygon_group;          // P: index into groups, or -1 (before any `g`)
