@@ -41,9 +41,10 @@ TEST(FaceAssets, AssetsFolderIsOptionThenEnvironmentThenXdgDataHome) {
 
 TEST(FaceAssets, ManifestListsEverySetWithPinnedUpstreams) {
   const face::AssetManifest manifest = face::LoadAssetManifest();
-  EXPECT_EQ(manifest.sets(), (std::vector<std::string>{"ict-facekit", "makehuman", "mocha-timit-sample", "talkinghead-targets"}));
-  EXPECT_EQ(manifest.files.size(), 148u);
-  int zipped = 0;
+  EXPECT_EQ(manifest.sets(), (std::vector<std::string>{"ict-facekit", "makehuman", "mocha-timit-sample",
+                                                       "talkinghead-targets", "makehuman-kit"}));
+  EXPECT_EQ(manifest.files.size(), 148u + 33u);
+  int zipped = 0, kit = 0;
   for (const auto& file : manifest.files) {
     EXPECT_EQ(file.sha256.size(), 64u);
     EXPECT_EQ(file.source.commit.size(), 40u);
@@ -51,18 +52,32 @@ TEST(FaceAssets, ManifestListsEverySetWithPinnedUpstreams) {
       ++zipped;
       EXPECT_EQ(file.source.path, "blender/MPFB/talkinghead-targets.zip");
     }
+    if (file.set == "makehuman-kit") {
+      ++kit;
+      // The kit's PNGs are Git LFS pointers in makehuman-assets; the plain copies are in the
+      // Unity mirror (or makehuman itself), byte-identical (makehuman-kit/README.md).
+      if (file.relative_path.ends_with(".png")) {
+        EXPECT_NE(file.source.repo, "makehumancommunity/makehuman-assets") << file.relative_path;
+      }
+    }
+    if (file.relative_path == "makehuman-kit/eyes/brown_eye.png") {
+      EXPECT_EQ(file.source.Url(),
+                "https://raw.githubusercontent.com/makehumancommunity/makehuman/a8bc2d54ff0ac92e78ff71431b1023eda42bf482/"
+                "makehuman/data/eyes/materials/brown_eye.png");
+    }
     if (file.relative_path == "ict-facekit/jawOpen.obj") {
       EXPECT_EQ(file.source.Url(),
                 "https://raw.githubusercontent.com/ICT-VGL/ICT-FaceKit/da5f95a607f5e6b37755b38d3385d7f2853732e5/FaceXModel/jawOpen.obj");
     }
   }
   EXPECT_EQ(zipped, 67);  // the TalkingHead targets
+  EXPECT_EQ(kit, 33);     // every asset file of the kit (not its checks/, README, REPORT, licence text)
 }
 
 TEST(FaceAssets, CheckingAnEmptyFolderFindsEverySetIncomplete) {
   const auto dir = testing::ScratchDir("assets-empty");
   const face::AssetsStatus status = face::CheckAssets(dir);
-  ASSERT_EQ(status.sets.size(), 4u);
+  ASSERT_EQ(status.sets.size(), 5u);
   for (const auto& set : status.sets) {
     EXPECT_FALSE(set.complete()) << set.name;
     EXPECT_EQ(set.present, 0);
