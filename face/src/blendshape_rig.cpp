@@ -19,6 +19,26 @@ namespace {
 
 bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
+/// Whether polygon p's centroid, in the x-y plane, lies inside the closed outline through the
+/// given vertices (even-odd rule).
+bool InsideOutline(const ObjMesh& mesh, const std::vector<int>& outline, int p) {
+  double cx = 0.0, cy = 0.0;
+  const int corners = mesh.polygon_offsets[p + 1] - mesh.polygon_offsets[p];
+  for (int i = mesh.polygon_offsets[p]; i < mesh.polygon_offsets[p + 1]; ++i) {
+    cx += mesh.positions(0, mesh.polygon_vertices[i]);
+    cy += mesh.positions(1, mesh.polygon_vertices[i]);
+  }
+  cx /= corners;
+  cy /= corners;
+  bool inside = false;
+  for (std::size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+    const double xi = mesh.positions(0, outline[i]), yi = mesh.positions(1, outline[i]);
+    const double xj = mesh.positions(0, outline[j]), yj = mesh.positions(1, outline[j]);
+    if ((yi > cy) != (yj > cy) && cx < (xj - xi) * (cy - yi) / (yj - yi) + xi) inside = !inside;
+  }
+  return inside;
+}
+
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
@@ -152,6 +172,15 @@ PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
       recipe.posture_names.push_back(name);
       recipe.posture_weights.push_back(std::move(weights));
     }
+    place = "blink";
+    if (root.contains("blink")) {
+      for (const auto& [shape, weight] : root["blink"].items()) {
+        if (shape[0] == '_') continue;
+        const double w = weight.get<double>();
+        if (!std::isfinite(w)) throw InputError(path.string(), place + "." + shape, "weight is not finite");
+        recipe.blink_weights[shape] = w;
+      }
+    }
     if (root.contains("parts")) {
       int index = 0;
       for (const auto& item : root["parts"]) {
@@ -170,6 +199,10 @@ PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
         }
         if (item.contains("min_y_mm")) part.min_y_mm = item["min_y_mm"].get<double>();
         if (item.contains("min_z_mm")) part.min_z_mm = item["min_z_mm"].get<double>();
+        if (item.contains("inside_outline")) {
+          part.inside_outline = item["inside_outline"].get<std::vector<int>>();
+          if (part.inside_outline.size() < 3) throw InputError(path.string(), place, "\"inside_outline\" needs at least 3 vertices");
+        }
         recipe.parts.push_back(std::move(part));
       }
     }
@@ -185,6 +218,7 @@ BlendshapeRig LoadRecipeRig(const PostureRecipe& recipe, const std::filesystem::
   std::set<std::string> needed;
   for (const auto& weights : recipe.posture_weights)
     for (const auto& [name, weight] : weights) needed.insert(name);
+  for (const auto& [name, weight] : recipe.blink_weights) needed.insert(name);
   for (const auto& name : needed) {
     if (recipe.shape_format == "obj") {
       const auto file = assets_dir / recipe.shape_dirs.at(0) / (name + ".obj");
@@ -210,17 +244,28 @@ BlendshapeRig LoadRecipeRig(const PostureRecipe& recipe, const std::filesystem::
 
 FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem::path& assets_dir,
                              RigFaceSummary* summary) {
-  auto start = std::chrono::steady_clock::now();
+  const auto start = std::chrono::steady_clock::now();
   const BlendshapeRig rig = LoadRecipeRig(recipe, assets_dir);
+  const double load_s = SecondsSince(start);
+  FaceModelSource source = BuildRigFace(recipe, rig, summary);
+  if (summary) summary->load_s = load_s;
+  return source;
+}
+
+FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& rig, RigFaceSummary* summary) {
+  const auto start = std::chrono::steady_clock::now();
   RigFaceSummary local;
-  local.load_s = SecondsSince(start);
-  start = std::chrono::steady_clock::now();
   local.shapes_loaded = static_cast<int>(rig.shapes.size());
   local.rig_vertices = rig.base.vertex_count();
   local.uv_conflicts = rig.base.uv_conflicts;
   const ObjMesh& base = rig.base;
   const int n = base.vertex_count();
 
+  for (const RecipePart& part : recipe.parts)
+    for (int v : part.inside_outline)
+      if (v < 0 || v >= n)
+        throw InputError(recipe.file.string(), "part '" + part.name + "'",
+                         "outline vertex " + std::to_string(v) + " out of range (base mesh has " + std::to_string(n) + ")");
   // Which part each polygon joins (-1: dropped).
   auto index_of = [](const std::vector<std::string>& names, int index) { return index >= 0 ? names[index] : std::string(); };
   std::vector<int> part_of(base.polygon_count(), recipe.parts.empty() ? 0 : -1);
@@ -242,6 +287,7 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem:
       }
       centroid_z /= base.polygon_offsets[p + 1] - base.polygon_offsets[p];
       if (!above || centroid_z < part.min_z_mm) continue;
+      if (!part.inside_outline.empty() && !InsideOutline(base, part.inside_outline, p)) continue;
       part_of[p] = static_cast<int>(r);
       break;
     }
@@ -304,6 +350,14 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem:
     for (int k = 0; k < 3; ++k) triangles.push_back(static_cast<std::uint32_t>(new_index[base.triangles[3 * t + k]]));
   }
 
+  if (!recipe.blink_weights.empty()) {
+    for (const auto& [shape, weight] : recipe.blink_weights)
+      if (rig.Find(shape) == nullptr) throw InputError(recipe.file.string(), "blink", "unknown shape '" + shape + "'");
+    const Eigen::Matrix3Xd closed = rig.Apply(recipe.blink_weights) - base.positions;
+    source.blink_shape.resize(3 * m);
+    for (int i = 0; i < m; ++i) source.blink_shape.segment<3>(3 * i) = closed.col(kept[i]);
+  }
+
   source.markers = ReadMarkerFile(recipe.markers, n);
   for (auto& marker : source.markers)
     for (int& v : marker.vertices) {
@@ -313,7 +367,9 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem:
       v = new_index[v];
     }
   local.build_s = SecondsSince(start);
-  if (summary) *summary = local;
+  local.base_vertex_of = std::move(kept);
+  local.part_of_polygon = std::move(part_of);
+  if (summary) *summary = std::move(local);
   return source;
 }
 

@@ -12,9 +12,10 @@
 namespace viaface::face {
 namespace {
 
-TEST(FaceCatalog, ProjectDataHoldsBothRecipesAndTheManifest) {
+TEST(FaceCatalog, ProjectDataHoldsTheRecipesAndTheManifest) {
   const auto data = base::ProjectDataDir();
   EXPECT_TRUE(std::filesystem::is_regular_file(data / "faces/ict/recipe.json")) << data;
+  EXPECT_TRUE(std::filesystem::is_regular_file(data / "faces/person/recipe.json")) << data;
   EXPECT_TRUE(std::filesystem::is_regular_file(data / "faces/makehuman/markers.json")) << data;
   EXPECT_TRUE(std::filesystem::is_regular_file(data / "assets/manifest.json")) << data;
 }
@@ -84,9 +85,45 @@ TEST(FaceCatalog, ExistingModelPathsPassThroughAndUnknownNamesAreRefused) {
   }
 }
 
-TEST(FaceCatalogDataTest, AutoPrefersIctThenMakeHuman) {
+TEST(FaceCatalog, UnknownPersonSkinOrHairIsRefusedListingTheValidNames) {
+  const auto dir = testing::ScratchDir("catalog-person-names");
+  face::FaceCatalogOptions options;
+  options.assets_dir = dir.string();  // refused before the assets are looked at
+  options.skin = "green";
+  try {
+    face::ResolveFaceModel("person", options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("skin 'green': unknown (valid: light-female, light-male, dark-male)"),
+              std::string::npos)
+        << e.what();
+  }
+  options.skin = "dark-male";
+  options.hair = "mohawk";
+  try {
+    face::ResolveFaceModel("person", options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("hair 'mohawk': unknown (valid: short02, none)"), std::string::npos) << e.what();
+  }
+  options.hair = "none";
+  try {
+    face::ResolveFaceModel("person", options);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("makehuman-kit"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FaceCatalogDataTest, AutoPrefersPersonThenIctThenMakeHuman) {
   VIAFACE_REQUIRE_ASSETS(assets);
-  EXPECT_EQ(face::AutoFaceName(assets), "ict");
+  EXPECT_EQ(face::AutoFaceName(assets), "person");
+  const auto without_kit = testing::ScratchDir("catalog-ict");
+  for (const char* set : {"ict-facekit", "makehuman", "talkinghead-targets"})
+    std::filesystem::create_directory_symlink(assets / set, without_kit / set);
+  EXPECT_EQ(face::AutoFaceName(without_kit), "ict");
+  std::filesystem::remove_all(without_kit);
   const auto partial = testing::ScratchDir("catalog-makehuman");
   face::ImportAssets(assets, partial, {"makehuman", "talkinghead-targets"});
   EXPECT_EQ(face::AutoFaceName(partial), "makehuman");

@@ -54,6 +54,10 @@ struct RecipePart {
   int last_polygon = std::numeric_limits<int>::max();
   double min_y_mm = -std::numeric_limits<double>::infinity();  // every corner at or above this height
   double min_z_mm = -std::numeric_limits<double>::infinity();  // polygon centroid at or in front of this depth
+  /// Base-mesh vertices of a closed outline (e.g. the outer lip contour of the 68 Multi-PIE
+  /// landmarks); when given, the polygon's centroid seen from the front (x, y of the base mesh)
+  /// must lie inside it. Empty: no condition.
+  std::vector<int> inside_outline;
 };
 
 /// A recipe file (JSON; '_' keys are comments):
@@ -62,7 +66,9 @@ struct RecipePart {
 ///   "units_to_mm": 10, "shape_tolerance_mm": 0.01,
 ///   "markers": "markers.json",
 ///   "postures": { "a": {"jawOpen": 0.5}, ..., "relaxed": {} },
-///   "parts": [ {"name": "teeth", "material": "teeth", "polygons": [17006, 21495]}, ... ] }
+///   "parts": [ {"name": "teeth", "material": "teeth", "polygons": [17006, 21495]},
+///              {"name": "lips", "material": "lips", "inside_outline": [5708, 5695, …]}, ... ],
+///   "blink": { "eyeBlinkLeft": 1, "eyeBlinkRight": 1 } }   (optional)
 /// "format" is "obj" (shape = <shapes>/<name>.obj, full mesh) or "target" (shape =
 /// <dir>/<name>.target for the first dir of "shapes" (a string or a list) that has it).
 /// Rig paths are relative to the assets folder, "markers" to the recipe's folder.
@@ -79,6 +85,9 @@ struct PostureRecipe {
   std::vector<std::map<std::string, double>> posture_weights;  // K: shape name → weight
   std::vector<RecipePart> parts;              // empty: keep every polygon, material "skin"
   std::string units_note;
+  /// "blink": shape name → weight, the lids closed (FaceModelSource::blink_shape = the mix minus
+  /// the base mesh); empty: the face has no blink.
+  std::map<std::string, double> blink_weights;
 };
 
 /// Reads and validates a recipe (all 8 canonical postures present, weights finite). Throws InputError.
@@ -95,6 +104,8 @@ struct RigFaceSummary {
   int rig_vertices = 0;     // before cutting
   int kept_vertices = 0;    // after cutting and compact renumbering
   int uv_conflicts = 0;     // base-mesh vertices with several UVs (first kept)
+  std::vector<int> base_vertex_of;  // kept_vertices: model vertex → its base-mesh vertex
+  std::vector<int> part_of_polygon;  // base polygon → index into recipe.parts, or -1 (dropped)
 };
 
 /// The face of a recipe: postures mixed from the rig, polygons cut to the recipe's parts,
@@ -102,5 +113,7 @@ struct RigFaceSummary {
 /// numbering) remapped. Throws InputError when a marker sits on a dropped vertex.
 FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem::path& assets_dir,
                              RigFaceSummary* summary = nullptr);
+/// The same from a rig already loaded with LoadRecipeRig (load_s is then 0).
+FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& rig, RigFaceSummary* summary = nullptr);
 
 }  // namespace viaface::face
