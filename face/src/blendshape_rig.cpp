@@ -5,7 +5,9 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+#include <limits>
 #include <set>
 
 #include "viaface/base/error.h"
@@ -37,6 +39,183 @@ bool InsideOutline(const ObjMesh& mesh, const std::vector<int>& outline, int p) 
     if ((yi > cy) != (yj > cy) && cx < (xj - xi) * (cy - yi) / (yj - yi) + xi) inside = !inside;
   }
   return inside;
+}
+
+/// The procedural eye texture, size × size, sRGB: the disc of radius 1 (texture units) about the
+/// centre is iris_mm; pupil, iris with radial fibres darkening at its rim (the limbal ring),
+/// then sclera out to the edge.
+render::Image EyeTextureImage(const EyeTextureSpec& spec, int size) {
+  render::Image image;
+  image.width = image.height = size;
+  image.rgb.resize(std::size_t(3) * size * size);
+  const Eigen::Vector3f sclera(0.93f, 0.91f, 0.88f);
+  const float pupil = static_cast<float>(spec.pupil_mm / spec.iris_mm);
+  for (int y = 0; y < size; ++y) {
+    for (int x = 0; x < size; ++x) {
+      // Texture units: the iris's rim at radius 1, the image spans ±kEyeTextureSpan.
+      const float u = ((x + 0.5f) / size * 2.0f - 1.0f) * 1.5f, v = ((y + 0.5f) / size * 2.0f - 1.0f) * 1.5f;
+      const float r = std::sqrt(u * u + v * v), angle = std::atan2(v, u);
+      auto smooth = [](float e0, float e1, float t) {
+        t = std::clamp((t - e0) / (e1 - e0), 0.0f, 1.0f);
+        return t * t * (3.0f - 2.0f * t);
+      };
+      // Fibres: a few incommensurate angular frequencies, brighter towards the pupil.
+      const float fibres = 0.82f + 0.1f * std::sin(37.0f * angle) + 0.06f * std::sin(71.0f * angle + 1.3f) +
+                           0.05f * std::sin(113.0f * angle + 2.1f);
+      const float radial = 1.15f - 0.45f * smooth(pupil, 1.0f, r);  // lighter collarette, darker rim
+      Eigen::Vector3f iris = spec.iris_colour * (fibres * radial);
+      iris = iris.cwiseMin(1.0f);
+      Eigen::Vector3f colour = iris;
+      colour = colour * smooth(pupil - 0.04f, pupil + 0.04f, r) + Eigen::Vector3f::Constant(0.02f) * (1.0f - smooth(pupil - 0.04f, pupil + 0.04f, r));
+      const float limbus = smooth(0.9f, 1.0f, r) * (1.0f - smooth(1.0f, 1.08f, r));
+      colour *= 1.0f - 0.5f * limbus;
+      const float out = smooth(0.98f, 1.06f, r);
+      colour = colour * (1.0f - out) + sclera * out;
+      for (int c = 0; c < 3; ++c) image.rgb[3 * (std::size_t(y) * size + x) + c] = static_cast<std::uint8_t>(std::lround(255.0f * colour(c)));
+    }
+  }
+  return image;
+}
+
+/// Gives the eye_texture's material its procedural texture and the balls' vertices their UVs:
+/// each vertex on the front half of its ball, projected along the ball's axis onto the plane
+/// of the pole, at (offset / iris_mm) / 3 + 0.5 (the texture spans ±1.5 iris radii); the back
+/// half at the texture's corner (sclera).
+void AddEyeTexture(const PostureRecipe& recipe, const ObjMesh& base, const std::vector<int>& part_of,
+                   const std::vector<int>& new_index, render::MeshTopology& topology) {
+  const EyeTextureSpec& spec = recipe.eye_texture;
+  int material = -1;
+  for (std::size_t i = 0; i < topology.materials.size(); ++i)
+    if (topology.materials[i].name == spec.material) material = static_cast<int>(i);
+  if (material < 0)
+    throw InputError(recipe.file.string(), "eye_texture", "no part has the material '" + spec.material + "'");
+  if (topology.uvs.cols() != topology.vertex_count) topology.uvs.setZero(2, topology.vertex_count);
+  for (const EyeTextureSpec::Eye& eye : spec.eyes) {
+    if (eye.pole < 0 || eye.pole >= base.vertex_count() || eye.last_polygon >= base.polygon_count())
+      throw InputError(recipe.file.string(), "eye_texture", "pole or polygons out of range");
+    std::vector<int> vertices;
+    for (int p = eye.first_polygon; p <= eye.last_polygon; ++p) {
+      if (part_of[p] < 0) continue;
+      for (int i = base.polygon_offsets[p]; i < base.polygon_offsets[p + 1]; ++i) vertices.push_back(base.polygon_vertices[i]);
+    }
+    std::sort(vertices.begin(), vertices.end());
+    vertices.erase(std::unique(vertices.begin(), vertices.end()), vertices.end());
+    if (vertices.size() < 4) throw InputError(recipe.file.string(), "eye_texture", "an eye has fewer than 4 kept vertices");
+    // Least-squares sphere |p|² = 2 c·p + k.
+    Eigen::MatrixXd a(vertices.size(), 4);
+    Eigen::VectorXd b(vertices.size());
+    for (std::size_t i = 0; i < vertices.size(); ++i) {
+      const Eigen::Vector3d p = base.positions.col(vertices[i]);
+      a.row(Eigen::Index(i)) << 2.0 * p.transpose(), 1.0;
+      b(Eigen::Index(i)) = p.squaredNorm();
+    }
+    const Eigen::Vector3d centre = a.colPivHouseholderQr().solve(b).head<3>();
+    const Eigen::Vector3d pole = base.positions.col(eye.pole);
+    const Eigen::Vector3d axis = (pole - centre).normalized();
+    const Eigen::Vector3d across = Eigen::Vector3d::UnitY().cross(axis).normalized();  // ≈ +x
+    const Eigen::Vector3d up = axis.cross(across);
+    for (int v : vertices) {
+      const Eigen::Vector3d d = base.positions.col(v) - pole;
+      Eigen::Vector2f uv(0.01f, 0.01f);
+      if ((base.positions.col(v) - centre).dot(axis) > 0.0) {
+        uv = Eigen::Vector2f(float(d.dot(across) / spec.iris_mm / 3.0 + 0.5), float(d.dot(up) / spec.iris_mm / 3.0 + 0.5));
+      }
+      topology.uvs.col(new_index[v]) = uv;
+    }
+  }
+  topology.textures.push_back(EyeTextureImage(spec, 256));
+  render::Material& m = topology.materials[material];
+  m.texture = static_cast<int>(topology.textures.size()) - 1;
+  m.base_color = Eigen::Vector3f::Ones();
+}
+
+float LinearToSrgb(float c) {
+  c = std::clamp(c, 0.0f, 1.0f);
+  return c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+}
+
+/// Signed distance (mm) from a point to a closed outline in the plane: positive inside.
+double SignedDistanceToOutline(const std::vector<Eigen::Vector2d>& outline, const Eigen::Vector2d& p) {
+  double nearest = std::numeric_limits<double>::infinity();
+  bool inside = false;
+  for (std::size_t i = 0, j = outline.size() - 1; i < outline.size(); j = i++) {
+    const Eigen::Vector2d& a = outline[j];
+    const Eigen::Vector2d& b = outline[i];
+    const Eigen::Vector2d ab = b - a;
+    const double t = std::clamp((p - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+    nearest = std::min(nearest, (a + t * ab - p).norm());
+    if ((a.y() > p.y()) != (b.y() > p.y()) && p.x() < (b.x() - a.x()) * (p.y() - a.y()) / (b.y() - a.y()) + a.x())
+      inside = !inside;
+  }
+  return inside ? nearest : -nearest;
+}
+
+/// The lip texture (see LipTextureSpec): the outline's box with a margin, 4 texels per mm; the
+/// material's vertices get (x, y) projected into it, and everything outside it samples its white
+/// border (the renderer clamps texture coordinates to the edge).
+void AddLipTexture(const PostureRecipe& recipe, const ObjMesh& base, const std::vector<int>& new_index,
+                   render::MeshTopology& topology) {
+  const LipTextureSpec& spec = recipe.lip_texture;
+  int material = -1;
+  for (std::size_t i = 0; i < topology.materials.size(); ++i)
+    if (topology.materials[i].name == spec.material) material = static_cast<int>(i);
+  if (material < 0) throw InputError(recipe.file.string(), "lip_texture", "no part has the material '" + spec.material + "'");
+  std::vector<Eigen::Vector2d> points;
+  for (int v : spec.outline) {
+    if (v < 0 || v >= base.vertex_count())
+      throw InputError(recipe.file.string(), "lip_texture", "outline vertex " + std::to_string(v) + " out of range");
+    points.emplace_back(base.positions(0, v), base.positions(1, v));
+  }
+  // The landmarks joined by a closed Catmull–Rom spline (through every point), 8 steps a span,
+  // so that a 12-point contour reads as a curve, not a polygon.
+  std::vector<Eigen::Vector2d> outline;
+  Eigen::AlignedBox2d box;
+  const std::size_t k = points.size();
+  for (std::size_t i = 0; i < k; ++i) {
+    const Eigen::Vector2d &p0 = points[(i + k - 1) % k], &p1 = points[i], &p2 = points[(i + 1) % k], &p3 = points[(i + 2) % k];
+    for (int step = 0; step < 8; ++step) {
+      const double t = step / 8.0, t2 = t * t, t3 = t2 * t;
+      outline.push_back(0.5 * (2.0 * p1 + (p2 - p0) * t + (2.0 * p0 - 5.0 * p1 + 4.0 * p2 - p3) * t2 +
+                               (3.0 * p1 - p0 - 3.0 * p2 + p3) * t3));
+      box.extend(outline.back());
+    }
+  }
+  const double margin = 4.0 * spec.softness_mm + 2.0;
+  box.min().array() -= margin;
+  box.max().array() += margin;
+  constexpr double kTexelsPerMm = 4.0;
+  render::Image image;
+  image.width = static_cast<int>(std::ceil(box.sizes().x() * kTexelsPerMm));
+  image.height = static_cast<int>(std::ceil(box.sizes().y() * kTexelsPerMm));
+  image.rgb.resize(std::size_t(3) * image.width * image.height);
+  const Eigen::Vector3f skin = topology.materials[material].base_color;
+  const Eigen::Vector3f ratio = spec.colour.cwiseQuotient(skin).cwiseMin(1.0f);
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      // Row 0 is the top of the image, which the renderer samples at v = 1.
+      const Eigen::Vector2d p(box.min().x() + (x + 0.5) / kTexelsPerMm, box.max().y() - (y + 0.5) / kTexelsPerMm);
+      const double d = SignedDistanceToOutline(outline, p);
+      const double t = std::clamp(0.5 + 0.5 * d / spec.softness_mm, 0.0, 1.0);
+      const float w = static_cast<float>(t * t * (3.0 - 2.0 * t));
+      const bool border = x == 0 || y == 0 || x == image.width - 1 || y == image.height - 1;
+      for (int c = 0; c < 3; ++c) {
+        const float linear = border ? 1.0f : 1.0f + w * (ratio(c) - 1.0f);
+        image.rgb[3 * (std::size_t(y) * image.width + x) + c] = static_cast<std::uint8_t>(std::lround(255.0f * LinearToSrgb(linear)));
+      }
+    }
+  }
+  if (topology.uvs.cols() != topology.vertex_count) topology.uvs.setZero(2, topology.vertex_count);
+  std::vector<char> textured(topology.vertex_count, 0);
+  for (const render::MeshPart& part : topology.parts)
+    if (part.material == material)
+      for (std::uint32_t vertex : part.triangles) textured[vertex] = 1;
+  for (int v = 0; v < base.vertex_count(); ++v) {
+    if (new_index[v] < 0 || !textured[new_index[v]]) continue;
+    topology.uvs.col(new_index[v]) << float((base.positions(0, v) - box.min().x()) / box.sizes().x()),
+        float((base.positions(1, v) - box.min().y()) / box.sizes().y());
+  }
+  topology.textures.push_back(std::move(image));
+  topology.materials[material].texture = static_cast<int>(topology.textures.size()) - 1;
 }
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
@@ -181,6 +360,46 @@ PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
         recipe.blink_weights[shape] = w;
       }
     }
+    place = "eye_texture";
+    if (root.contains("eye_texture")) {
+      const auto& eye = root["eye_texture"];
+      EyeTextureSpec& spec = recipe.eye_texture;
+      spec.material = eye.value("material", spec.material);
+      spec.iris_mm = eye.value("iris_mm", spec.iris_mm);
+      spec.pupil_mm = eye.value("pupil_mm", spec.pupil_mm);
+      if (eye.contains("iris_colour")) {
+        const auto c = eye["iris_colour"].get<std::vector<float>>();
+        if (c.size() != 3) throw InputError(path.string(), place, "\"iris_colour\" needs 3 numbers");
+        spec.iris_colour = {c[0], c[1], c[2]};
+      }
+      if (!(spec.pupil_mm > 0.0 && spec.iris_mm > spec.pupil_mm))
+        throw InputError(path.string(), place, "needs 0 < pupil_mm < iris_mm");
+      for (const auto& item : eye.at("eyes")) {
+        EyeTextureSpec::Eye e;
+        e.pole = item.at("pole").get<int>();
+        const auto range = item.at("polygons").get<std::vector<int>>();
+        if (range.size() != 2 || range[0] > range[1])
+          throw InputError(path.string(), place, "\"polygons\" must be [first, last]");
+        e.first_polygon = range[0];
+        e.last_polygon = range[1];
+        spec.eyes.push_back(e);
+      }
+    }
+    place = "lip_texture";
+    if (root.contains("lip_texture")) {
+      const auto& lip = root["lip_texture"];
+      LipTextureSpec& spec = recipe.lip_texture;
+      spec.material = lip.at("material").get<std::string>();
+      spec.outline = lip.at("outline").get<std::vector<int>>();
+      if (spec.outline.size() < 3) throw InputError(path.string(), place, "\"outline\" needs at least 3 vertices");
+      if (lip.contains("colour")) {
+        const auto c = lip["colour"].get<std::vector<float>>();
+        if (c.size() != 3) throw InputError(path.string(), place, "\"colour\" needs 3 numbers");
+        spec.colour = {c[0], c[1], c[2]};
+      }
+      spec.softness_mm = lip.value("softness_mm", spec.softness_mm);
+      if (!(spec.softness_mm > 0.0)) throw InputError(path.string(), place, "softness_mm must be positive");
+    }
     if (root.contains("parts")) {
       int index = 0;
       for (const auto& item : root["parts"]) {
@@ -199,6 +418,13 @@ PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
         }
         if (item.contains("min_y_mm")) part.min_y_mm = item["min_y_mm"].get<double>();
         if (item.contains("min_z_mm")) part.min_z_mm = item["min_z_mm"].get<double>();
+        if (item.contains("near_vertex")) {
+          const auto near = item["near_vertex"].get<std::vector<double>>();
+          if (near.size() != 2 || near[0] < 0 || near[0] != std::floor(near[0]) || !(near[1] > 0))
+            throw InputError(path.string(), place, "\"near_vertex\" must be [vertex, distance in mm > 0]");
+          part.near_vertex = static_cast<int>(near[0]);
+          part.near_mm = near[1];
+        }
         if (item.contains("inside_outline")) {
           part.inside_outline = item["inside_outline"].get<std::vector<int>>();
           if (part.inside_outline.size() < 3) throw InputError(path.string(), place, "\"inside_outline\" needs at least 3 vertices");
@@ -261,11 +487,16 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& r
   const ObjMesh& base = rig.base;
   const int n = base.vertex_count();
 
-  for (const RecipePart& part : recipe.parts)
+  for (const RecipePart& part : recipe.parts) {
+    if (part.near_vertex >= n)
+      throw InputError(recipe.file.string(), "part '" + part.name + "'",
+                       "near_vertex " + std::to_string(part.near_vertex) + " out of range (base mesh has " +
+                           std::to_string(n) + ")");
     for (int v : part.inside_outline)
       if (v < 0 || v >= n)
         throw InputError(recipe.file.string(), "part '" + part.name + "'",
                          "outline vertex " + std::to_string(v) + " out of range (base mesh has " + std::to_string(n) + ")");
+  }
   // Which part each polygon joins (-1: dropped).
   auto index_of = [](const std::vector<std::string>& names, int index) { return index >= 0 ? names[index] : std::string(); };
   std::vector<int> part_of(base.polygon_count(), recipe.parts.empty() ? 0 : -1);
@@ -280,13 +511,14 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& r
           std::find(part.obj_materials.begin(), part.obj_materials.end(), material) == part.obj_materials.end())
         continue;
       bool above = true;
-      double centroid_z = 0.0;
+      Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
       for (int i = base.polygon_offsets[p]; i < base.polygon_offsets[p + 1]; ++i) {
         above &= base.positions(1, base.polygon_vertices[i]) >= part.min_y_mm;
-        centroid_z += base.positions(2, base.polygon_vertices[i]);
+        centroid += base.positions.col(base.polygon_vertices[i]);
       }
-      centroid_z /= base.polygon_offsets[p + 1] - base.polygon_offsets[p];
-      if (!above || centroid_z < part.min_z_mm) continue;
+      centroid /= base.polygon_offsets[p + 1] - base.polygon_offsets[p];
+      if (!above || centroid.z() < part.min_z_mm) continue;
+      if (part.near_vertex >= 0 && (centroid - base.positions.col(part.near_vertex)).norm() > part.near_mm) continue;
       if (!part.inside_outline.empty() && !InsideOutline(base, part.inside_outline, p)) continue;
       part_of[p] = static_cast<int>(r);
       break;
@@ -349,6 +581,9 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& r
     auto& triangles = topology.parts[part_slot[r]].triangles;
     for (int k = 0; k < 3; ++k) triangles.push_back(static_cast<std::uint32_t>(new_index[base.triangles[3 * t + k]]));
   }
+
+  if (!recipe.eye_texture.eyes.empty()) AddEyeTexture(recipe, base, part_of, new_index, topology);
+  if (!recipe.lip_texture.material.empty()) AddLipTexture(recipe, base, new_index, topology);
 
   if (!recipe.blink_weights.empty()) {
     for (const auto& [shape, weight] : recipe.blink_weights)

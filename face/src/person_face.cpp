@@ -73,7 +73,8 @@ struct SkinSpec {
 struct OcclusionSpec {
   Eigen::Vector2f mouth_interior_uv{0.85f, 0.07f};
   std::vector<int> lip_line_vertices;  // base vertices
-  double depth_mm = 15.0, floor = 0.15;
+  double depth_mm = 10.0, floor = 0.15;
+  double interior = 0.4, rim_mm = 1.5;  // the skin inside the mouth, away from the lips' inner edge
   std::vector<std::string> mouth_parts;
   std::vector<Eigen::Vector2f> eye_socket_uvs;
   double eye_socket = 0.5;
@@ -196,6 +197,10 @@ PersonSpec ReadPersonSpec(const std::filesystem::path& path) {
     if (spec.occlusion.lip_line_vertices.empty()) throw std::invalid_argument("lip_line_vertices is empty");
     spec.occlusion.depth_mm = occ.at("depth_mm").get<double>();
     spec.occlusion.floor = occ.at("floor").get<double>();
+    spec.occlusion.interior = occ.at("interior").get<double>();
+    spec.occlusion.rim_mm = occ.at("rim_mm").get<double>();
+    if (!(spec.occlusion.rim_mm > 0.0) || !(spec.occlusion.interior >= 0.0 && spec.occlusion.interior <= 1.0))
+      throw std::invalid_argument("rim_mm must be positive, interior in [0, 1]");
     spec.occlusion.mouth_parts = occ.at("mouth_parts").get<std::vector<std::string>>();
     for (const json& p : occ.at("eye_socket_uvs")) {
       const auto q = p.get<std::vector<float>>();
@@ -622,7 +627,11 @@ SkinBuild AddSkin(const PersonSpec& spec, const std::filesystem::path& kit, cons
 ///   occlusion = floor + (1 − floor) · exp(−max(0, z_lip − z) / depth_mm),
 /// z_lip the mean depth of the lip-line vertices (the mouth corners): 1 at the lips and the
 /// incisors, about half way one depth_mm (10 mm) in, towards floor at the molars and the throat.
-/// The skin's eye-socket islands (behind the eyeballs) get at most eye_socket; the rest 1.
+/// The skin of the mouth is further multiplied by interior + (1 − interior) · exp(−r / rim_mm),
+/// r the distance to the island's rim (the lips' inner edge, where it meets the outer skin): the
+/// inside of the cheeks beside the teeth is not deep, but it is shut in (seen from the side it
+/// showed as a bright red patch). The skin's eye-socket islands (behind the eyeballs) get at
+/// most eye_socket; the rest 1.
 Eigen::VectorXf BakeOcclusion(const PersonSpec& spec, const std::filesystem::path& recipe_path, const ObjMesh& base,
                               const std::vector<int>& model_of_base, const std::vector<int>& skin_polygons,
                               const std::vector<std::vector<int>>& skin_corners,
@@ -649,12 +658,27 @@ Eigen::VectorXf BakeOcclusion(const PersonSpec& spec, const std::filesystem::pat
   const int mouth_island = IslandAt(base, skin_polygons, island, o.mouth_interior_uv);
   std::vector<int> socket_islands;
   for (const Eigen::Vector2f& uv : o.eye_socket_uvs) socket_islands.push_back(IslandAt(base, skin_polygons, island, uv));
+  // The island's rim: model vertices it shares with the rest of the skin (the inner edge of the
+  // lips, where the island's seam copies meet the outer lip).
+  std::vector<char> in_island(n, 0), outside(n, 0);
+  for (std::size_t i = 0; i < skin_polygons.size(); ++i)
+    for (int c = base.polygon_offsets[skin_polygons[i]]; c < base.polygon_offsets[skin_polygons[i] + 1]; ++c)
+      (island[i] == mouth_island ? in_island : outside)[model_of_base[base.polygon_vertices[c]]] = 1;
+  std::vector<int> rim;
+  for (int m = 0; m < n; ++m)
+    if (in_island[m] && outside[m]) rim.push_back(m);
   for (std::size_t i = 0; i < skin_polygons.size(); ++i) {
     const bool is_mouth = island[i] >= 0 && island[i] == mouth_island;
     const bool is_socket =
         island[i] >= 0 && std::find(socket_islands.begin(), socket_islands.end(), island[i]) != socket_islands.end();
     for (int vertex : skin_corners[i]) {
-      if (is_mouth) mouth(vertex);
+      if (is_mouth) {
+        mouth(vertex);
+        double to_rim = std::numeric_limits<double>::infinity();
+        for (int m : rim) to_rim = std::min(to_rim, (mean_all.col(vertex) - mean_model.col(m)).norm());
+        if (rim.empty()) to_rim = 0.0;
+        occlusion(vertex) *= static_cast<float>(o.interior + (1.0 - o.interior) * std::exp(-to_rim / o.rim_mm));
+      }
       if (is_socket) occlusion(vertex) = std::min(occlusion(vertex), static_cast<float>(o.eye_socket));
     }
   }

@@ -73,6 +73,10 @@ render::Material StandardMaterial(const std::string& name) {
     m.base_color = {0.85f, 0.84f, 0.80f}, m.specular = 0.5f, m.shininess = 80.0f, m.wrap = 0.1f;
   } else if (name == "iris") {
     m.base_color = {0.20f, 0.13f, 0.08f}, m.specular = 0.6f, m.shininess = 90.0f, m.wrap = 0.0f;
+  } else if (name == "eye") {  // an eyeball whose texture paints sclera, iris and pupil
+    m.base_color = {1.0f, 1.0f, 1.0f}, m.specular = 0.6f, m.shininess = 90.0f, m.wrap = 0.1f;
+  } else if (name == "pupil") {
+    m.base_color = {0.01f, 0.01f, 0.01f}, m.specular = 0.8f, m.shininess = 120.0f, m.wrap = 0.0f;
   } else if (name == "eyelash") {
     m.base_color = {0.04f, 0.03f, 0.03f}, m.specular = 0.0f, m.shininess = 10.0f, m.wrap = 0.0f;
     m.double_sided = true;

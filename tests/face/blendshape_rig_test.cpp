@@ -123,6 +123,53 @@ TEST(BlendshapeRig, RecipeMixesShapesCutsPartsAndRemapsMarkers) {
   EXPECT_NE(ErrorOf([&] { face::ReadPostureRecipe(dir / "bad.json"); }).find("postures.i: missing"), std::string::npos);
 }
 
+// The recipe's extras on the planted strip: a part by outline and one by distance to a vertex,
+// a blink, painted lips.
+TEST(BlendshapeRig, OutlineAndNearVertexPartsBlinkAndLipTexture) {
+  const auto dir = testing::ScratchDir("recipe-extras");
+  std::filesystem::create_directories(dir / "assets/rig/targets");
+  WriteText(dir / "assets/rig/base.obj",
+            "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nv 0 1 0\nv 1 1 0\nv 2 1 0\nv 3 1 0\n"
+            "f 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\n");
+  WriteText(dir / "assets/rig/targets/up.target", "5 0 1 0\n");
+  WriteText(dir / "assets/rig/targets/shut.target", "6 0 -0.5 0\n");
+  std::string postures;
+  for (const auto& name : face::kCanonicalPostureNames)
+    postures += (postures.empty() ? "" : ", ") + ("\"" + name + "\": " + (name == "open" ? R"({"up": 1.0})" : "{}"));
+  WriteText(dir / "recipe.json", R"({ "rig": {"base": "rig/base.obj", "shapes": "rig/targets", "format": "target"},
+    "units_to_mm": 10, "markers": "markers.json", "postures": {)" + postures + R"(},
+    "blink": {"shut": 1.0},
+    "parts": [ {"name": "middle", "material": "lips", "inside_outline": [1, 2, 6, 5]},
+               {"name": "near", "material": "teeth", "near_vertex": [3, 12]},
+               {"name": "rest", "material": "face_skin"} ],
+    "lip_texture": {"material": "face_skin", "outline": [0, 1, 5, 4], "softness_mm": 0.5} })");
+  WriteText(dir / "markers.json", R"({"markers": [ {"name": "M", "role": "face", "vertex": 5} ]})");
+  const face::FaceModelSource source = face::BuildRigFace(face::ReadPostureRecipe(dir / "recipe.json"), dir / "assets");
+  // Parts in order of first use: polygon 0 is the rest; polygon 1 (centroid (15, 5) mm) lies
+  // inside the outline through vertices 1 2 6 5 (10 … 20 mm); polygon 2 (centroid (25, 5)) within
+  // 12 mm of vertex 3 at (30, 0).
+  ASSERT_EQ(source.topology.parts.size(), 3u);
+  EXPECT_EQ(source.topology.parts[0].name, "rest");
+  EXPECT_EQ(source.topology.parts[1].name, "middle");
+  EXPECT_EQ(source.topology.parts[1].triangles, (std::vector<std::uint32_t>{1, 2, 6, 1, 6, 5}));
+  EXPECT_EQ(source.topology.parts[2].name, "near");
+  EXPECT_EQ(source.topology.parts[2].triangles, (std::vector<std::uint32_t>{2, 3, 7, 2, 7, 6}));
+  // The blink: vertex 6 down 5 mm, nothing else.
+  ASSERT_EQ(source.blink_shape.size(), 24);
+  EXPECT_DOUBLE_EQ(source.blink_shape(3 * 6 + 1), -5.0);
+  EXPECT_DOUBLE_EQ(source.blink_shape.cwiseAbs().sum(), 5.0);
+  // The lips texture on face_skin: lip colour inside the outline, white (1) at its border.
+  const render::Material& skin = source.topology.materials[source.topology.parts[0].material];
+  ASSERT_GE(skin.texture, 0);
+  const render::Image& lips = source.topology.textures[skin.texture];
+  const std::uint8_t* centre = lips.Pixel(lips.width / 2, lips.height / 2);
+  const std::uint8_t* corner = lips.Pixel(0, 0);
+  EXPECT_LT(int(centre[1]), 230);  // green is what the lips lack most
+  EXPECT_EQ(int(corner[0]) + corner[1] + corner[2], 3 * 255);
+  ASSERT_EQ(source.topology.uvs.cols(), 8);
+  EXPECT_GT(source.topology.uvs(0, 1), source.topology.uvs(0, 0));  // x projected into u
+}
+
 TEST(PostureSetImport, DifferingTopologyNamesTheFileAndPlace) {
   const auto dir = testing::ScratchDir("posture-set");
   std::string postures;
@@ -239,8 +286,15 @@ TEST(BlendshapeRigDataTest, IctRecipeGivesSevenComponentsAndPlausibleMarkers) {
   EXPECT_EQ(summary.kept_vertices, 26719);
   std::vector<std::string> materials;
   for (const auto& part : source.topology.parts) materials.push_back(source.topology.materials[part.material].name);
-  for (const char* wanted : {"skin", "mouth", "gums", "tongue", "teeth", "eye_white", "iris", "eyelash", "hidden"})
+  for (const char* wanted : {"skin", "face_skin", "mouth", "gums", "tongue", "teeth", "eye_white", "eye", "eyelash", "hidden"})
     EXPECT_NE(std::find(materials.begin(), materials.end(), wanted), materials.end()) << wanted;
+  // The painted lips and eyes: their materials carry procedural textures, their vertices UVs.
+  for (const auto& m : source.topology.materials)
+    if (m.name == "face_skin" || m.name == "eye") {
+      EXPECT_GE(m.texture, 0) << m.name;
+    }
+  EXPECT_EQ(source.topology.uvs.cols(), source.topology.vertex_count);
+  EXPECT_EQ(source.blink_shape.size(), 3 * summary.kept_vertices);
   CheckImportedFace(source, "ict");
 }
 

@@ -58,6 +58,36 @@ struct RecipePart {
   /// landmarks); when given, the polygon's centroid seen from the front (x, y of the base mesh)
   /// must lie inside it. Empty: no condition.
   std::vector<int> inside_outline;
+  /// "near_vertex": [v, r]: the polygon's centroid lies within r mm of base-mesh vertex v (e.g.
+  /// the iris around the front pole of an eyeball). v < 0: no condition.
+  int near_vertex = -1;
+  double near_mm = 0.0;
+};
+
+/// Untextured eyeballs made to show an iris: a procedural iris texture (pupil, iris, limbal
+/// ring, sclera) mapped onto each ball by projecting its vertices along the ball's axis (its
+/// centre, a least-squares sphere, to its front pole). Per-vertex UVs interpolate, so the iris
+/// and the pupil stay round on a coarse mesh, where classifying polygons would leave them jagged.
+struct EyeTextureSpec {
+  std::string material = "eye";  // the parts' material that gets the texture
+  double iris_mm = 6.0, pupil_mm = 1.8;  // radii in the plane of the pole
+  Eigen::Vector3f iris_colour{0.36f, 0.22f, 0.12f};  // sRGB in [0, 1], the iris's mid-tone
+  struct Eye {
+    int pole = -1;                   // base-mesh vertex at the front pole
+    int first_polygon = 0, last_polygon = -1;  // the ball's polygons (inclusive)
+  };
+  std::vector<Eye> eyes;
+};
+
+/// Lips painted on an untextured face: the face's own material gets a small texture, white but
+/// for the lip colour inside a closed outline of base-mesh vertices (the outer lip contour),
+/// with an edge softened over softness_mm, mapped by projecting the material's vertices onto
+/// the front (x, y) plane. Colouring whole polygons instead leaves the vermilion border jagged.
+struct LipTextureSpec {
+  std::string material;                     // empty: none
+  std::vector<int> outline;                 // base-mesh vertices, in order round the lips
+  Eigen::Vector3f colour{0.62f, 0.30f, 0.28f};  // linear RGB of the lips (the "lips" material's)
+  double softness_mm = 0.8;
 };
 
 /// A recipe file (JSON; '_' keys are comments):
@@ -88,6 +118,12 @@ struct PostureRecipe {
   /// "blink": shape name → weight, the lids closed (FaceModelSource::blink_shape = the mix minus
   /// the base mesh); empty: the face has no blink.
   std::map<std::string, double> blink_weights;
+  /// "eye_texture": { "material": "eye", "iris_mm": 6, "pupil_mm": 1.8, "iris_colour": [r, g, b],
+  /// "eyes": [ {"pole": 22680, "polygons": [22296, 23093]}, … ] } (optional)
+  EyeTextureSpec eye_texture;
+  /// "lip_texture": { "material": "face_skin", "outline": [5708, …], "colour": [r, g, b],
+  /// "softness_mm": 0.8 } (optional)
+  LipTextureSpec lip_texture;
 };
 
 /// Reads and validates a recipe (all 8 canonical postures present, weights finite). Throws InputError.

@@ -24,7 +24,7 @@ inline const std::vector<std::string> kCanonicalPostureNames = {"a", "i", "u", "
 std::vector<MarkerBinding> ReadMarkerFile(const std::filesystem::path& path, int vertex_count);
 
 /// Renderer defaults for the material names it knows (skin, lips, teeth, gums, tongue, mouth,
-/// eye_white, iris, eyelash, hidden); any other name gets the skin look under that name.
+/// eye_white, eye, iris, pupil, eyelash, hidden); any other name gets the skin look under that name.
 render::Material StandardMaterial(const std::string& name);
 
 /// Render topology of an OBJ mesh: one part per (group, material) pair in order of first use,
