@@ -61,6 +61,7 @@ struct ProxySpec {
   std::filesystem::path mhclo;     // relative to the kit
   std::filesystem::path material;  // relative to the kit; empty: the .mhclo's `material`
   int texture_max = 1024;
+  bool drop_transparent_faces = false;  // faces whose texture is transparent all over are left out
   Look look;
   std::vector<RigidSpec> rigid;
 };
@@ -132,6 +133,7 @@ ProxySpec ReadProxySpec(const std::string& name, const json& item, const std::st
   p.mhclo = item.at("mhclo").get<std::string>();
   if (item.contains("material")) p.material = item["material"].get<std::string>();
   p.texture_max = item.value("texture_max", p.texture_max);
+  p.drop_transparent_faces = item.value("drop_transparent_faces", p.drop_transparent_faces);
   if (p.texture_max < 1) throw InputError(file, place, "texture_max must be positive");
   p.look = ReadLook(item.value("look", json::object()), file, place + ".look");
   if (item.contains("rigid")) {
@@ -397,7 +399,28 @@ Eigen::Vector3d SphereCentre(const Eigen::Matrix3Xd& points) {
 struct ProxyBuild {
   int part = -1;
   std::vector<int> vertices;  // render vertices of the part
+  int dropped_faces = 0;      // drop_transparent_faces
 };
+
+/// Whether a polygon's texture is (nearly) transparent all over: alpha < 8 at its corners, its
+/// centre and its edges' midpoints. The eyes' cornea shell is: its faces are left out, so the iris
+/// shows through it even where a renderer draws the texture opaque.
+bool Transparent(const render::Image& image, const std::vector<int>& corners, const std::vector<Eigen::Vector2f>& uvs) {
+  auto alpha_at = [&](const Eigen::Vector2f& uv) {
+    // v = 0 is the bottom row (OBJ convention), as the renderer samples it.
+    const int x = std::clamp(static_cast<int>(uv.x() * image.width), 0, image.width - 1);
+    const int y = std::clamp(static_cast<int>((1.0f - uv.y()) * image.height), 0, image.height - 1);
+    return image.alpha[std::size_t(y) * image.width + x];
+  };
+  Eigen::Vector2f centre = Eigen::Vector2f::Zero();
+  for (std::size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector2f& a = uvs[corners[i]];
+    const Eigen::Vector2f& b = uvs[corners[(i + 1) % corners.size()]];
+    if (alpha_at(a) >= 8 || alpha_at(0.5f * (a + b)) >= 8) return false;
+    centre += a;
+  }
+  return alpha_at(centre / float(corners.size())) < 8;
+}
 
 /// Fits one proxy and appends its rows (split at its UV seams, rigid groups contiguous), its
 /// part, material and texture.
@@ -494,6 +517,13 @@ ProxyBuild AddProxy(const ProxySpec& spec, const std::filesystem::path& kit, con
   }
 
   // The part, its material and texture.
+  const render::AlphaMode mode = spec.look.alpha_mode ? *spec.look.alpha_mode : AlphaModeOf(mh);
+  int texture = -1;
+  if (!mh.diffuse_texture.empty()) {
+    texture = b.AddTexture(
+        LoadTexture(mh.diffuse_texture, spec.texture_max, mode != render::AlphaMode::kOpaque, spec.look.alpha_gain));
+  }
+  const render::Image* image = texture >= 0 ? &b.topology.textures[texture] : nullptr;
   ProxyBuild out;
   render::MeshPart part;
   part.name = spec.name;
@@ -501,13 +531,11 @@ ProxyBuild AddProxy(const ProxySpec& spec, const std::filesystem::path& kit, con
     std::vector<int> corners;
     for (int c = mesh.polygon_offsets[poly]; c < mesh.polygon_offsets[poly + 1]; ++c)
       corners.push_back(vertex_of_pair[corner_pair[c]]);
+    if (spec.drop_transparent_faces && image != nullptr && image->has_alpha() && Transparent(*image, corners, b.uvs)) {
+      ++out.dropped_faces;
+      continue;
+    }
     AddFan(corners, part.triangles);
-  }
-  const render::AlphaMode mode = spec.look.alpha_mode ? *spec.look.alpha_mode : AlphaModeOf(mh);
-  int texture = -1;
-  if (!mh.diffuse_texture.empty()) {
-    texture = b.AddTexture(
-        LoadTexture(mh.diffuse_texture, spec.texture_max, mode != render::AlphaMode::kOpaque, spec.look.alpha_gain));
   }
   part.material = b.AddMaterial(MaterialOf(spec.name, mh, spec.look, texture, proxy.z_depth));
   out.part = static_cast<int>(b.topology.parts.size());
@@ -750,6 +778,7 @@ FaceModelSource BuildPersonFace(const std::filesystem::path& recipe_path, const 
   for (const ProxySpec& proxy : spec.proxies)
     built[proxy.name] = AddProxy(proxy, kit, base, model_of_base, recipe.units_to_mm, b, groups, mean_model);
   if (hair->second) built["hair"] = AddProxy(*hair->second, kit, base, model_of_base, recipe.units_to_mm, b, groups, mean_model);
+  for (const auto& [name, proxy] : built) local.dropped_faces += proxy.dropped_faces;
   local.proxy_vertices = static_cast<int>(b.offsets.size()) - seam_rows;
 
   // Assemble.

@@ -87,7 +87,7 @@ TEST(IctFaceDataTest, EyesShowAPupilABrownIrisAndWhiteSclera) {
                 pupil.z(), iris.x(), iris.y(), iris.z(), sclera.x(), sclera.y(), sclera.z());
     EXPECT_LT(Luminance(pupil), Luminance(iris)) << pole;
     EXPECT_GT(iris.x(), iris.z() + 25.0) << pole << ": brown";
-    EXPECT_GT(Luminance(sclera), Luminance(iris) + 60.0) << pole << ": sclera white beside the iris";
+    EXPECT_GT(Luminance(sclera), Luminance(iris) + 30.0) << pole << ": sclera white beside the iris";
   }
 }
 

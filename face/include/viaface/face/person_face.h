@@ -25,6 +25,7 @@ struct PersonFaceSummary {
   int seam_vertices = 0;       // derived copies of skin vertices at UV seams
   int proxy_vertices = 0;      // derived rows of the proxies (each split at its UV seams)
   int triangles = 0;           // drawn
+  int dropped_faces = 0;       // proxy faces left out as transparent all over (the eyes' cornea)
   double build_s = 0.0;
 };
 
