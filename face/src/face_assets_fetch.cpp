@@ -21,7 +21,7 @@ namespace {
 
 const char* const kOfflineHint =
     "copy the files from a machine that has them with `viaface assets import DIR` "
-    "(DIR laid out like ict-facekit/, makehuman/, talkinghead-targets/, mocha-timit-sample/)";
+    "(DIR laid out like ict-facekit/, makehuman/, talkinghead-targets/, makehuman-kit/, mocha-timit-sample/)";
 
 #if VIAFACE_HAVE_CURL
 

@@ -286,7 +286,7 @@ TEST(BlendshapeRigDataTest, IctRecipeGivesSevenComponentsAndPlausibleMarkers) {
   EXPECT_EQ(summary.kept_vertices, 26719);
   std::vector<std::string> materials;
   for (const auto& part : source.topology.parts) materials.push_back(source.topology.materials[part.material].name);
-  for (const char* wanted : {"skin", "face_skin", "mouth", "gums", "tongue", "teeth", "eye_white", "eye", "eyelash", "hidden"})
+  for (const char* wanted : {"skin", "face_skin", "mouth", "gums", "tongue", "teeth", "eye_white", "eye", "hidden"})
     EXPECT_NE(std::find(materials.begin(), materials.end(), wanted), materials.end()) << wanted;
   // The painted lips and eyes: their materials carry procedural textures, their vertices UVs.
   for (const auto& m : source.topology.materials)

@@ -1,4 +1,4 @@
-// Where a user's third-party face data lives (ICT-FaceKit, MakeHuman, TalkingHead targets,
+// Where a user's third-party face data lives (ICT-FaceKit, MakeHuman and its realism kit, TalkingHead targets,
 // MOCHA-TIMIT sample), and how it gets there: checked, imported or fetched against the
 // project's manifest (data/assets/manifest.json: relative path, sha256, pinned upstream).
 #pragma once
@@ -25,7 +25,7 @@ struct AssetSource {
 };
 
 struct AssetFile {
-  std::string set;            // "ict-facekit", "makehuman", "talkinghead-targets", "mocha-timit-sample"
+  std::string set;            // "ict-facekit", "makehuman", "talkinghead-targets", "makehuman-kit", "mocha-timit-sample"
   std::string relative_path;  // e.g. "ict-facekit/jawOpen.obj"
   std::string sha256;         // lower-case hex
   AssetSource source;
