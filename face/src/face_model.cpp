@@ -489,6 +489,16 @@ std::string DescribeFaceModel(const FaceModel& model) {
   }
   text += Format("  triangles: %zu in %zu parts", triangles, model.topology().parts.size());
   text += parts.empty() ? "\n" : ": " + parts + "\n";
+  if (!model.derived().rigid.empty()) {
+    std::string groups;
+    for (const RigidDerivedGroup& g : model.derived().rigid) {
+      const std::string how = g.kind == RigidDerivedGroup::Kind::kEye ? std::string("eye, turns for gaze")
+                                                                      : Format("follows %zu anchors", g.anchors.size());
+      groups += Format("%s%s (%d rows, %s)", groups.empty() ? "" : ", ", g.name.c_str(), g.count, how.c_str());
+    }
+    text += "  rigid groups: " + groups + "\n";
+  }
+  text += model.blink_shape().size() > 0 ? "  blink: yes\n" : "  blink: none\n";
   text += Format("  postures (%d):", model.posture_count());
   for (const std::string& name : model.posture_names()) text += " " + name;
   text += "\n";

@@ -610,9 +610,13 @@ TEST(FaceModel, DescriptionListsComponentsEstimatorAndMarkers) {
   const std::string text = face::DescribeFaceModel(model);
   for (const char* fragment : {"synthetic", "vertices: 200", "triangles: 150", "postures (8): a i u e o open relaxed clenched",
                                "components: 7", "100.000 %", "ridge", "18 face markers", "MOUTH_CORNER_L",
-                               "HEAD_TEMPLE_R", "head", "v 8"}) {
+                               "HEAD_TEMPLE_R", "head", "v 8", "blink: none"}) {
     EXPECT_NE(text.find(fragment), std::string::npos) << "missing '" << fragment << "' in:\n" << text;
   }
+  const std::string rigid = face::DescribeFaceModel(face::FaceModel::Build(MakeRigidSource()));
+  EXPECT_NE(rigid.find("rigid groups: eye_l (6 rows, eye, turns for gaze), lower_teeth (8 rows, follows 8 anchors)"),
+            std::string::npos)
+      << rigid;
 }
 
 }  // namespace
