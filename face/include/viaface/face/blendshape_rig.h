@@ -54,6 +54,40 @@ struct RecipePart {
   int last_polygon = std::numeric_limits<int>::max();
   double min_y_mm = -std::numeric_limits<double>::infinity();  // every corner at or above this height
   double min_z_mm = -std::numeric_limits<double>::infinity();  // polygon centroid at or in front of this depth
+  /// Base-mesh vertices of a closed outline (e.g. the outer lip contour of the 68 Multi-PIE
+  /// landmarks); when given, the polygon's centroid seen from the front (x, y of the base mesh)
+  /// must lie inside it. Empty: no condition.
+  std::vector<int> inside_outline;
+  /// "near_vertex": [v, r]: the polygon's centroid lies within r mm of base-mesh vertex v (e.g.
+  /// the iris around the front pole of an eyeball). v < 0: no condition.
+  int near_vertex = -1;
+  double near_mm = 0.0;
+};
+
+/// Untextured eyeballs made to show an iris: a procedural iris texture (pupil, iris, limbal
+/// ring, sclera) mapped onto each ball by projecting its vertices along the ball's axis (its
+/// centre, a least-squares sphere, to its front pole). Per-vertex UVs interpolate, so the iris
+/// and the pupil stay round on a coarse mesh, where classifying polygons would leave them jagged.
+struct EyeTextureSpec {
+  std::string material = "eye";  // the parts' material that gets the texture
+  double iris_mm = 6.0, pupil_mm = 1.8;  // radii in the plane of the pole
+  Eigen::Vector3f iris_colour{0.36f, 0.22f, 0.12f};  // sRGB in [0, 1], the iris's mid-tone
+  struct Eye {
+    int pole = -1;                   // base-mesh vertex at the front pole
+    int first_polygon = 0, last_polygon = -1;  // the ball's polygons (inclusive)
+  };
+  std::vector<Eye> eyes;
+};
+
+/// Lips painted on an untextured face: the face's own material gets a small texture, white but
+/// for the lip colour inside a closed outline of base-mesh vertices (the outer lip contour),
+/// with an edge softened over softness_mm, mapped by projecting the material's vertices onto
+/// the front (x, y) plane. Colouring whole polygons instead leaves the vermilion border jagged.
+struct LipTextureSpec {
+  std::string material;                     // empty: none
+  std::vector<int> outline;                 // base-mesh vertices, in order round the lips
+  Eigen::Vector3f colour{0.62f, 0.30f, 0.28f};  // linear RGB of the lips (the "lips" material's)
+  double softness_mm = 0.8;
 };
 
 /// A recipe file (JSON; '_' keys are comments):
@@ -62,7 +96,9 @@ struct RecipePart {
 ///   "units_to_mm": 10, "shape_tolerance_mm": 0.01,
 ///   "markers": "markers.json",
 ///   "postures": { "a": {"jawOpen": 0.5}, ..., "relaxed": {} },
-///   "parts": [ {"name": "teeth", "material": "teeth", "polygons": [17006, 21495]}, ... ] }
+///   "parts": [ {"name": "teeth", "material": "teeth", "polygons": [17006, 21495]},
+///              {"name": "lips", "material": "lips", "inside_outline": [5708, 5695, …]}, ... ],
+///   "blink": { "eyeBlinkLeft": 1, "eyeBlinkRight": 1 } }   (optional)
 /// "format" is "obj" (shape = <shapes>/<name>.obj, full mesh) or "target" (shape =
 /// <dir>/<name>.target for the first dir of "shapes" (a string or a list) that has it).
 /// Rig paths are relative to the assets folder, "markers" to the recipe's folder.
@@ -79,6 +115,15 @@ struct PostureRecipe {
   std::vector<std::map<std::string, double>> posture_weights;  // K: shape name → weight
   std::vector<RecipePart> parts;              // empty: keep every polygon, material "skin"
   std::string units_note;
+  /// "blink": shape name → weight, the lids closed (FaceModelSource::blink_shape = the mix minus
+  /// the base mesh); empty: the face has no blink.
+  std::map<std::string, double> blink_weights;
+  /// "eye_texture": { "material": "eye", "iris_mm": 6, "pupil_mm": 1.8, "iris_colour": [r, g, b],
+  /// "eyes": [ {"pole": 22680, "polygons": [22296, 23093]}, … ] } (optional)
+  EyeTextureSpec eye_texture;
+  /// "lip_texture": { "material": "face_skin", "outline": [5708, …], "colour": [r, g, b],
+  /// "softness_mm": 0.8 } (optional)
+  LipTextureSpec lip_texture;
 };
 
 /// Reads and validates a recipe (all 8 canonical postures present, weights finite). Throws InputError.
@@ -95,6 +140,8 @@ struct RigFaceSummary {
   int rig_vertices = 0;     // before cutting
   int kept_vertices = 0;    // after cutting and compact renumbering
   int uv_conflicts = 0;     // base-mesh vertices with several UVs (first kept)
+  std::vector<int> base_vertex_of;  // kept_vertices: model vertex → its base-mesh vertex
+  std::vector<int> part_of_polygon;  // base polygon → index into recipe.parts, or -1 (dropped)
 };
 
 /// The face of a recipe: postures mixed from the rig, polygons cut to the recipe's parts,
@@ -102,5 +149,7 @@ struct RigFaceSummary {
 /// numbering) remapped. Throws InputError when a marker sits on a dropped vertex.
 FaceModelSource BuildRigFace(const PostureRecipe& recipe, const std::filesystem::path& assets_dir,
                              RigFaceSummary* summary = nullptr);
+/// The same from a rig already loaded with LoadRecipeRig (load_s is then 0).
+FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& rig, RigFaceSummary* summary = nullptr);
 
 }  // namespace viaface::face
