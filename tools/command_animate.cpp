@@ -27,6 +27,53 @@ void ParseSize(const std::string& text, int& width, int& height) {
   height = h;
 }
 
+void ParseSizeOrAspect(const std::string& size, const std::string& aspect, int& width, int& height) {
+  if (!size.empty() && !aspect.empty()) throw UsageError("--aspect is a shorthand for --size: give one of them");
+  if (!size.empty()) return ParseSize(size, width, height);
+  if (aspect.empty() || aspect == "4:3") width = 640, height = 480;
+  else if (aspect == "16:9") width = 1280, height = 720;
+  else throw UsageError("--aspect '" + aspect + "': expected 16:9 or 4:3 (or give --size WxH)");
+}
+
+namespace {
+
+bool ParseOnOff(const std::string& option, const std::string& value) {
+  if (value == "on") return true;
+  if (value == "off") return false;
+  throw UsageError(option + " '" + value + "': expected on or off");
+}
+
+}  // namespace
+
+void AddLookOptions(CLI::App& command, LookArgs& args) {
+  command
+      .add_option("--framing", args.framing,
+                  "Camera: head (crown to chin fill 85 % of the height, eyes level), shoulders (the head 55 %, "
+                  "the neck below), mouth (nose tip to chin: lip-reading stimuli)")
+      ->capture_default_str();
+  command
+      .add_option("--blink", args.blink,
+                  "Spontaneous blinks, on or off: about 23 a minute (speaking; 17 at rest), 0.27 s each, from the "
+                  "face's blink shape (a face without one does not blink)")
+      ->capture_default_str();
+  command
+      .add_option("--gaze", args.gaze,
+                  "Eyes on the camera with small saccades (1-3 degrees every 1-4 s), on or off (off: eyes fixed in the "
+                  "head)")
+      ->capture_default_str();
+  command.add_option("--seed", args.seed, "Seed of the blinks, gaze and head drift (same seed, same movie)")
+      ->capture_default_str();
+}
+
+Look ParseLook(const LookArgs& args) {
+  Look look;
+  look.framing = synth::ParseFraming(args.framing);
+  look.eyes.blink.enabled = ParseOnOff("--blink", args.blink);
+  look.eyes.gaze.enabled = ParseOnOff("--gaze", args.gaze);
+  look.seed = args.seed;
+  return look;
+}
+
 Eigen::Vector3f ParseColour(const std::string& text) {
   unsigned rgb = 0;
   char extra = 0;
@@ -45,7 +92,7 @@ Eigen::Vector3f ParseColour(const std::string& text) {
 namespace animate_command {
 
 struct AnimateArgs {
-  std::string markers, viapoints, audio, face = "auto", head = "natural", size = "640x480", output, view = "0,0";
+  std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output, view = "0,0";
   std::string background = "#7a808a";
   std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
   std::vector<std::string> head_markers, ignore_markers;
@@ -54,12 +101,17 @@ struct AnimateArgs {
   std::string preset = "veryfast";
   bool no_audio = false;
   bool face_given = false;  // --face on the command line (else a coefficient stream picks its own)
+  LookArgs look;
 };
 
 void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   synth::AnimateOptions options;
   options.fps = args.fps;
-  ParseSize(args.size, options.render.width, options.render.height);
+  ParseSizeOrAspect(args.size, args.aspect, options.render.width, options.render.height);
+  const Look look = ParseLook(args.look);
+  options.framing = look.framing;
+  options.eyes = look.eyes;
+  options.seed = look.seed;
   if (std::sscanf(args.view.c_str(), "%f,%f", &options.render.yaw_deg, &options.render.pitch_deg) != 2)
     throw UsageError("--view '" + args.view + "': expected YAW,PITCH in degrees, e.g. 30,0");
   // MSAA costs about 4x per frame on llvmpipe: movies default to 1 sample, stills to 4.
@@ -165,6 +217,8 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   auto* cmd = app.add_subcommand("animate",
                                  "Drive the face from measured marker trajectories and mux the recording's audio.\n"
                                  "Example: viaface animate --markers take1.csv --audio take1.wav -o take1.mp4\n"
+                                 "         viaface animate --markers take1.csv --audio take1.wav --framing mouth --aspect 16:9 "
+                                 "-o lips.mp4\n"
                                  "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png\n"
                                  "         viaface animate --viapoints take1.vpt --audio take1.wav -o decoded.mp4\n"
                                  "Speech from the markers alone (the face-to-acoustics model; default: the cached English\n"
@@ -198,8 +252,11 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--fps", args->fps, "Frame rate; the trajectories are resampled if it differs")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 240.0));
-  cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
-  cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees")->capture_default_str();
+  cmd->add_option("--size", args->size, "Frame size WxH (default 640x480, or the --aspect's)");
+  cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
+  AddLookOptions(*cmd, args->look);
+  cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees (turns the camera about the framed face)")
+      ->capture_default_str();
   cmd->add_option("--background", args->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();
   cmd->add_option("--samples", args->samples, "MSAA samples per pixel (1 = off; default 1 for movies, 4 for stills)")
       ->check(CLI::Range(1, 16));

@@ -35,13 +35,14 @@ struct BenchArgs {
   int frames = 600;
   std::string size = "640x480";
   int samples = 1;
-  std::string preset = "veryfast";
+  std::string preset = "veryfast", framing = "head";
 };
 
 void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
   synth::AnimateOptions options;
   ParseSize(args.size, options.render.width, options.render.height);
   options.render.samples = args.samples;
+  options.framing = synth::ParseFraming(args.framing);
   options.x264_preset = args.preset;
   std::printf("machine: %s\n", MachineDescription().c_str());
   bool printed_gl = false;
@@ -75,8 +76,9 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
     long triangles = 0;
     for (const auto& part : model.topology().parts) triangles += static_cast<long>(part.triangles.size() / 3);
 
-    render::Renderer renderer(model.topology(), options.render);
-    renderer.FrameCamera(model.RenderPositions(model.mean()));
+    const synth::FramedCamera framed = synth::FrameFace(model, options.framing, options.render);
+    render::Renderer renderer(model.topology(), framed.options);
+    renderer.FrameCamera(framed.box);
     if (!printed_gl) std::printf("OpenGL: %s\n", renderer.GlDescription().c_str());
     printed_gl = true;
     renderer.Render(positions[0]);  // warm up: shader compilation, first allocation
@@ -183,6 +185,7 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
   r->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
   r->add_option("--samples", args->samples, "MSAA samples")->capture_default_str()->check(CLI::Range(1, 16));
   r->add_option("--preset", args->preset, "x264 preset")->capture_default_str();
+  r->add_option("--framing", args->framing, "Camera: head, shoulders or mouth (as for animate)")->capture_default_str();
   r->callback([args, &global] { RunBenchRender(*args, global); });
 
   auto corpus_dir = std::make_shared<std::string>();

@@ -1,4 +1,5 @@
-// viaface face build | info | pose: make face-model files, describe them, pose them.
+// viaface face build | info | pose | sheet: make face-model files, describe them, pose them,
+// look at them.
 #include <cstdio>
 #include <memory>
 
@@ -10,6 +11,8 @@
 #include "viaface/face/face_model.h"
 #include "viaface/face/posture_sequence.h"
 #include "viaface/face/posture_set_import.h"
+#include "viaface/render/png_io.h"
+#include "viaface/synth/face_sheet.h"
 
 namespace viaface::tools {
 // Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
@@ -63,11 +66,42 @@ void RunPose(const PoseArgs& args, const GlobalOptions& global) {
                  track.frame_count(), track.rate_hz, track.marker_count(), model.name().c_str());
 }
 
+struct SheetArgs {
+  std::string face, output, size = "320x240", framing = "head", background = "#7a808a";
+  int samples = 4;
+};
+
+void RunSheet(const SheetArgs& args, const GlobalOptions& global) {
+  synth::FaceSheetOptions options;
+  ParseSize(args.size, options.cell.width, options.cell.height);
+  options.framing = synth::ParseFraming(args.framing);
+  options.cell.background = ParseColour(args.background);
+  options.cell.samples = args.samples;
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  const synth::FaceSheet sheet = synth::MakeFaceSheet(model, options);
+  render::WritePng(args.output, sheet.image);
+  for (std::size_t k = 0; k < sheet.cells.size(); ++k) {
+    const int row = static_cast<int>(k) / options.columns + 1, column = static_cast<int>(k) % options.columns + 1;
+    std::string what = sheet.cells[k];
+    if (what == "blink") what = sheet.blink_closed ? "blink (relaxed, lids closed)" : "blink (no blink shape: relaxed, eyes open)";
+    std::printf("cell %zu (row %d, column %d): %s\n", k + 1, row, column, what.c_str());
+  }
+  std::fflush(stdout);
+  if (!global.quiet) {
+    if (!sheet.blink_closed)
+      std::fprintf(stderr, "viaface: note: face '%s' has no blink shape: cell %zu shows the relaxed face with open eyes\n",
+                   model.name().c_str(), sheet.cells.size());
+    std::fprintf(stderr, "viaface: wrote %s: %dx%d, %zu cells of %dx%d, face '%s'\n", args.output.c_str(),
+                 sheet.image.width, sheet.image.height, sheet.cells.size(), options.cell.width, options.cell.height,
+                 model.name().c_str());
+  }
+}
+
 }  // namespace face_command
 
 void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
   using namespace face_command;
-  auto* face = app.add_subcommand("face", "Face models: build, describe, pose")->require_subcommand(1);
+  auto* face = app.add_subcommand("face", "Face models: build, describe, pose, look at")->require_subcommand(1);
 
   auto build = std::make_shared<BuildArgs>();
   auto* b = face->add_subcommand(
@@ -121,6 +155,21 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
   p->add_option("--seed", pose->options.seed, "Noise seed")->capture_default_str();
   p->add_option("-o,--output", pose->output, "Marker file to write: .csv, .tsv or .c3d")->required();
   p->callback([pose, &global] { RunPose(*pose, global); });
+
+  auto sheet = std::make_shared<SheetArgs>();
+  auto* s = face->add_subcommand(
+      "sheet",
+      "A contact sheet PNG of a face: its key postures (3 x 3 for the 8 canonical ones, in the model's order) and a\n"
+      "blink in the last cell; the cell order is printed on stdout.\n"
+      "Example: viaface face sheet builtin -o builtin-sheet.png\n"
+      "         viaface face sheet makehuman --framing mouth --size 480x360 -o makehuman-mouths.png");
+  s->add_option("FACE", sheet->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
+  s->add_option("-o,--output", sheet->output, "PNG to write (atomically)")->required();
+  s->add_option("--size", sheet->size, "Size of one cell WxH")->capture_default_str();
+  s->add_option("--framing", sheet->framing, "Camera: head, shoulders or mouth (as for say)")->capture_default_str();
+  s->add_option("--background", sheet->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();
+  s->add_option("--samples", sheet->samples, "MSAA samples per pixel")->capture_default_str()->check(CLI::Range(1, 16));
+  s->callback([sheet, &global] { RunSheet(*sheet, global); });
 }
 
 }  // namespace viaface::tools

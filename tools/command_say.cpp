@@ -34,13 +34,14 @@ namespace viaface::tools {
 namespace say_command {
 
 struct SayArgs {
-  std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "builtin", codex;
-  std::string head = "natural", size = "640x480", phone_map, preset = "veryfast", acoustic_model = "default";
+  std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "auto", codex;
+  std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default";
   std::vector<std::string> also;
   double rate = 1.0, fps = 60.0;
   int crf = 20, chunk_words = 40;
   bool explain = false;
   bool text_given = false;  // the TEXT argument was on the command line (perhaps empty)
+  LookArgs look;
 };
 
 std::string ReadText(const std::string& path) {
@@ -118,7 +119,11 @@ synth::SayOptions MakeOptions(const SayArgs& args, frontend::Language language) 
   options.audio = synth::SayAudioFromString(args.audio);
   options.head = synth::ParseHeadMode(args.head);
   options.fps = args.fps;
-  ParseSize(args.size, options.render.width, options.render.height);
+  ParseSizeOrAspect(args.size, args.aspect, options.render.width, options.render.height);
+  const Look look = ParseLook(args.look);
+  options.framing = look.framing;
+  options.eyes = look.eyes;
+  options.seed = look.seed;
   options.x264_preset = args.preset;
   options.crf = args.crf;
   options.phone_mapping_file = args.phone_map;
@@ -234,7 +239,7 @@ double CurrentRssMiB() {
 
 struct BenchSayArgs {
   std::vector<std::string> faces{"builtin", "ict"};
-  std::string size = "640x480", preset = "veryfast", codex, audio = "tts";
+  std::string size = "640x480", preset = "veryfast", codex, audio = "tts", framing = "head";
   double fps = 60.0;
   int words = 0;
 };
@@ -278,6 +283,7 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
   say.preset = args.preset;
   say.fps = args.fps;
   say.audio = args.audio;
+  say.look.framing = args.framing;
   synth::SayOptions options = MakeOptions(say, frontend::Language::kEnglish);
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, frontend::Language::kEnglish, global.quiet, &codex_name);
@@ -336,6 +342,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
       "          viaface say --lang ja \"mukashi mukashi aru tokoro ni\" -o momotaro.mp4\n"
       "          viaface say --text-file story.txt --also wav,csv,textgrid,vpt --explain -o story.mp4\n"
       "          viaface say --audio face \"Leaves turn brown and yellow in the fall.\" -o face.mp4\n"
+      "          viaface say --framing mouth --aspect 16:9 --head fixed \"Bob bought a big bag.\" -o lips.mp4\n"
       "The first use builds the default corpus and codex of the language (about a minute; cached).");
   auto* text = cmd->add_option("text", args->text, "The text to say (English, or Japanese in romaji or kana)");
   cmd->add_option("--text-file", args->text_file, "Read the text from this UTF-8 file ('-': stdin)");
@@ -352,15 +359,22 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--lang", args->lang, "en, ja, or auto (kana or romaji that is not English → ja)")->capture_default_str();
   cmd->add_option("--rate", args->rate, "Speaking-rate factor (> 1 faster)")->capture_default_str()->check(CLI::Range(0.25, 4.0));
-  cmd->add_option("--face", args->face, "Face: builtin, ict, makehuman, auto, or a .vfm model file")->capture_default_str();
+  cmd->add_option("--face", args->face,
+                  "Face: auto (the most complete face installed: ict, else makehuman, else builtin), builtin, ict, "
+                  "makehuman, or a .vfm model file")
+      ->capture_default_str();
   cmd->add_option("--codex", args->codex,
                   "Codex file (viaface codex build); default: the built-in codex of the language (built-in face, "
                   "retargeted onto other faces)");
   cmd->add_option("--head", args->head,
-                  "Head motion: natural (the codex's, played back and forth), fixed, or scaled:K")
+                  "Head motion: natural (driven by the voice: nods with its F0, peak about 3 degrees, and a slow "
+                  "seeded sway; with --audio none the voice is made for the head alone), fixed, or scaled:K "
+                  "(natural times K)")
       ->capture_default_str();
   cmd->add_option("--fps", args->fps, "Frame rate")->capture_default_str()->check(CLI::Range(1.0, 240.0));
-  cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
+  cmd->add_option("--size", args->size, "Frame size WxH (default 640x480, or the --aspect's)");
+  cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
+  AddLookOptions(*cmd, args->look);
   cmd->add_option("--also", args->also,
                   "Side files beside the movie (OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt): wav (the speech, 16-bit), "
                   "csv (face markers, mm, head fixed), textgrid (phones and words), vpt (the via points)")
@@ -401,6 +415,7 @@ void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global) {
   cmd->add_option("--codex", args->codex, "Codex file (default: the built-in English codex)");
   cmd->add_option("--audio", args->audio, "tts, face or none (as for say)")->capture_default_str();
   cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
+  cmd->add_option("--framing", args->framing, "Camera: head, shoulders or mouth (as for say)")->capture_default_str();
   cmd->add_option("--fps", args->fps, "Frame rate")->capture_default_str()->check(CLI::Range(1.0, 240.0));
   cmd->add_option("--preset", args->preset, "x264 preset")->capture_default_str();
   cmd->callback([args, &global] { RunBenchSay(*args, global); });

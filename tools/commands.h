@@ -3,7 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <Eigen/Core>
+#include <cstdint>
 #include <string>
+
+#include "viaface/synth/eye_motion.h"
+#include "viaface/synth/framing.h"
 
 namespace viaface::tools {
 
@@ -33,5 +37,24 @@ void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // com
 Eigen::Vector3f ParseColour(const std::string& text);
 /// Parses "640x480"; throws UsageError.
 void ParseSize(const std::string& text, int& width, int& height);
+/// --size, else --aspect (16:9 → 1280x720, 4:3 → 640x480), else 640x480; both given, or an
+/// aspect other than those: UsageError.
+void ParseSizeOrAspect(const std::string& size, const std::string& aspect, int& width, int& height);
+
+/// How a talking face looks on screen, shared by say and animate: --framing, --blink, --gaze,
+/// --seed (command_animate.cpp).
+struct LookArgs {
+  std::string framing = "head", blink = "on", gaze = "on";
+  std::uint64_t seed = synth::kDefaultSeed;
+};
+/// Adds the four options to a subcommand.
+void AddLookOptions(CLI::App& command, LookArgs& args);
+/// The parsed look: UsageError for a value that is not one of the choices.
+struct Look {
+  synth::Framing framing = synth::Framing::kHead;
+  synth::EyeMotionOptions eyes;
+  std::uint64_t seed = synth::kDefaultSeed;
+};
+Look ParseLook(const LookArgs& args);
 
 }  // namespace viaface::tools

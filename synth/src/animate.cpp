@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <numbers>
 #include <set>
 
 #include "viaface/base/error.h"
@@ -32,6 +33,10 @@ Eigen::Matrix4f ToMatrix(const corpus::RigidTransform& t) {
   return m;
 }
 
+FaceFrameOptions FaceFrameOptionsOf(const AnimateOptions& options) {
+  return {.render = options.render, .framing = options.framing, .eyes = options.eyes, .seed = options.seed};
+}
+
 }  // namespace
 
 std::pair<int, int> FrameRateAsRational(double fps) {
@@ -41,12 +46,17 @@ std::pair<int, int> FrameRateAsRational(double fps) {
   return {static_cast<int>(std::lround(fps * 1000.0)), 1000};
 }
 
-FaceFrameRenderer::FaceFrameRenderer(const face::FaceModel& model, const render::RenderOptions& options)
-    : model_(model), renderer_(model.topology(), options), coeffs_(Eigen::VectorXd::Zero(model.component_count())) {
-  renderer_.FrameCamera(model.RenderPositions(model.mean()));
+FaceFrameRenderer::FaceFrameRenderer(const face::FaceModel& model, const FaceFrameOptions& options)
+    : model_(model),
+      landmarks_(FindFaceLandmarks(model)),
+      framed_(FrameFace(landmarks_, options.framing, options.render)),
+      renderer_(model.topology(), framed_.options),
+      eyes_(options.eyes, options.seed),
+      coeffs_(Eigen::VectorXd::Zero(model.component_count())) {
+  renderer_.FrameCamera(framed_.box);
 }
 
-Eigen::Matrix3Xf FaceFrameRenderer::Positions(const Eigen::VectorXd& p) {
+Eigen::VectorXd FaceFrameRenderer::Shape(const Eigen::VectorXd& p) {
   const int markers = static_cast<int>(p.size() / 3);
   std::vector<bool> present(markers);
   int present_count = 0;
@@ -59,11 +69,38 @@ Eigen::Matrix3Xf FaceFrameRenderer::Positions(const Eigen::VectorXd& p) {
   } else if (present_count > 0) {
     coeffs_ = model_.CoefficientsFromFaceMarkers(p, present);
   }  // else: hold the previous coefficients
-  return model_.RenderPositions(model_.ShapeFromCoefficients(coeffs_));
+  return model_.ShapeFromCoefficients(coeffs_);
 }
 
-const render::Image& FaceFrameRenderer::Render(const Eigen::VectorXd& face_markers, const Eigen::Matrix4f& head_pose) {
-  return renderer_.Render(Positions(face_markers), head_pose);
+face::RenderExtras FaceFrameRenderer::LookingAtCamera(const Eigen::Matrix4f& head_pose) const {
+  face::RenderExtras extras;
+  if (!eyes_.options().gaze.enabled) return extras;
+  // The camera as the head sees it, from the middle of the eyes.
+  const Eigen::Vector4f camera = head_pose.inverse() * framed_.camera.eye.homogeneous();
+  const Eigen::Vector3d towards = camera.head<3>().cast<double>() - landmarks_.eyes;
+  constexpr double kDegrees = 180.0 / std::numbers::pi;
+  extras.gaze_yaw_deg = kDegrees * std::atan2(towards.x(), towards.z());
+  extras.gaze_pitch_deg = kDegrees * std::atan2(towards.y(), std::hypot(towards.x(), towards.z()));
+  return extras;
+}
+
+face::RenderExtras FaceFrameRenderer::Extras(double time_s, const Eigen::Matrix4f& head_pose) {
+  face::RenderExtras extras = eyes_.At(std::max(0.0, time_s));
+  const face::RenderExtras camera = LookingAtCamera(head_pose);
+  extras.gaze_yaw_deg += camera.gaze_yaw_deg;
+  extras.gaze_pitch_deg += camera.gaze_pitch_deg;
+  return extras;
+}
+
+const render::Image& FaceFrameRenderer::Render(const Eigen::VectorXd& face_markers, const Eigen::Matrix4f& head_pose,
+                                               double time_s) {
+  const Eigen::VectorXd shape = Shape(face_markers);
+  return renderer_.Render(model_.RenderPositions(shape, Extras(time_s, head_pose)), head_pose);
+}
+
+const render::Image& FaceFrameRenderer::RenderShape(const Eigen::VectorXd& shape, const face::RenderExtras& extras,
+                                                    const Eigen::Matrix4f& head_pose) {
+  return renderer_.Render(model_.RenderPositions(shape, extras), head_pose);
 }
 
 HeadMode ParseHeadMode(const std::string& text) {
@@ -222,10 +259,10 @@ AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& dri
   movie.audio_rate_hz = has_audio ? audio.rate_hz : 0;
   render::MovieWriter writer(output, movie);
 
-  FaceFrameRenderer faces(model, options.render);
+  FaceFrameRenderer faces(model, FaceFrameOptionsOf(options));
   std::size_t audio_written = 0;
   for (int f = 0; f < summary.frames; ++f) {
-    writer.AddFrame(faces.Render(drive.face_markers.row(f).transpose(), drive.head_pose[f]));
+    writer.AddFrame(faces.Render(drive.face_markers.row(f).transpose(), drive.head_pose[f], f / drive.fps));
     if (has_audio) {  // the audio of this frame's span, so the muxer never waits long
       const auto until = std::min(audio.samples.size(),
                                   static_cast<std::size_t>(std::llround((f + 1) / drive.fps * audio.rate_hz)));
@@ -311,13 +348,13 @@ void AnimateStill(const face::FaceModel& model, const FaceDrive& drive, double t
   if (!(time_s >= 0.0 && time_s <= duration))
     throw UsageError("--still " + std::to_string(time_s) + ": the markers span 0 to " + std::to_string(duration) + " s");
   const int frame = std::clamp(static_cast<int>(std::lround(time_s * drive.fps)), 0, frames - 1);
-  FaceFrameRenderer faces(model, options.render);
+  FaceFrameRenderer faces(model, FaceFrameOptionsOf(options));
   // The estimator is memoryless except for frames without markers: walk back to the last
   // frame that had any, so a still matches the movie frame exactly.
   int start = frame;
   while (start > 0 && !drive.face_markers.row(start).array().isFinite().any()) --start;
-  for (int f = start; f < frame; ++f) faces.Positions(drive.face_markers.row(f).transpose());
-  render::WritePng(output, faces.Render(drive.face_markers.row(frame).transpose(), drive.head_pose[frame]));
+  for (int f = start; f < frame; ++f) faces.Shape(drive.face_markers.row(f).transpose());
+  render::WritePng(output, faces.Render(drive.face_markers.row(frame).transpose(), drive.head_pose[frame], frame / drive.fps));
 }
 
 }  // namespace viaface::synth

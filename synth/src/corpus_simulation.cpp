@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include "gesture_targets_table.h"
+#include "seeded_random.h"
 #include "viaface/base/cached_artefact.h"
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
@@ -35,30 +36,8 @@
 namespace viaface::synth {
 namespace {
 
-// Random numbers with a fully specified sequence: std::mt19937_64's output is fixed by the
-// standard, while std::normal_distribution is not, so the transforms are done here.
-class Random {
- public:
-  explicit Random(std::uint64_t seed) : engine_(seed) {}
-  double Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }  // [0, 1)
-  double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
-  double Normal() {  // Box–Muller
-    const double u1 = 1.0 - Uniform(), u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
-  }
-  int Index(int count) { return std::min(count - 1, static_cast<int>(Uniform() * count)); }
-
- private:
-  std::mt19937_64 engine_;
-};
-
-// SplitMix64 finaliser: independent streams per (seed, utterance, repetition).
-std::uint64_t Mix(std::uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
+using detail::Mix;
+using detail::Random;
 
 struct SpokenUtterance {
   frontend::Speech speech;  // phones in the gestural table's phone set; words with times

@@ -15,21 +15,9 @@
 #include "say_steps.h"
 #include "viaface/base/error.h"
 #include "viaface/codex/min_jerk_spline.h"
-#include "viaface/corpus/head_motion.h"
-#include "viaface/corpus/rigid_transform.h"
 #include "viaface/synth/viapoint_coding.h"
 
 namespace viaface::synth {
-namespace {
-
-Eigen::Matrix4f ToMatrix(const corpus::RigidTransform& t) {
-  Eigen::Matrix4f m = Eigen::Matrix4f::Identity();
-  m.topLeftCorner<3, 3>() = t.rotation.cast<float>();
-  m.topRightCorner<3, 1>() = t.translation.cast<float>();
-  return m;
-}
-
-}  // namespace
 
 SayAudio SayAudioFromString(std::string_view text) {
   if (text == "tts") return SayAudio::kTts;
@@ -79,40 +67,6 @@ MarkerRetarget RetargetToModel(const codex::Codex& codex, const face::FaceModel&
     if (r.source[j] >= 0)
       r.offset.segment<3>(3 * j) = rest.segment<3>(3 * j) - ch.neutral_markers.segment<3>(3 * r.source[j]);
   return r;
-}
-
-HeadMotionLoop::HeadMotionLoop(const codex::CodexHeadMotion& motion, const HeadMode& mode, double fps) {
-  if (mode.kind == HeadMode::Kind::kFixed || motion.pose.rows() == 0 || motion.pose.cols() != 6 ||
-      !(motion.rate_hz > 0))
-    return;
-  const double k = mode.kind == HeadMode::Kind::kScaled ? mode.scale : 1.0;
-  const auto in = static_cast<int>(motion.pose.rows());
-  const int out = std::max(1, static_cast<int>(std::lround(in / motion.rate_hz * fps)));
-  poses_.reserve(out);
-  for (int f = 0; f < out; ++f) {
-    // Linear in the rotation vector: the head turns a few degrees about its mean pose, where
-    // that and slerp differ by far less than a pixel.
-    const double u = std::clamp(f * motion.rate_hz / fps, 0.0, in - 1.0);
-    const int i = std::min(static_cast<int>(u), in - 1);
-    const int j = std::min(i + 1, in - 1);
-    const double s = u - i;
-    const Eigen::Matrix<double, 6, 1> p =
-        (1.0 - s) * motion.pose.row(i).transpose() + s * motion.pose.row(j).transpose();
-    const auto pose = corpus::RigidTransform::FromRotationVector(p.head<3>(), p.tail<3>());
-    poses_.push_back(ToMatrix(corpus::ScaleHeadPose(pose, k)));
-  }
-}
-
-int HeadMotionLoop::period_frames() const {
-  return poses_.size() > 1 ? 2 * (static_cast<int>(poses_.size()) - 1) : 0;
-}
-
-Eigen::Matrix4f HeadMotionLoop::Pose(long frame) const {
-  if (poses_.empty()) return Eigen::Matrix4f::Identity();
-  const long period = period_frames();
-  if (period == 0) return poses_.front();
-  const long k = frame % period;
-  return poses_[k < static_cast<long>(poses_.size()) ? k : period - k];
 }
 
 PhoneTrajectory SynthesiseTrajectory(const codex::Codex& codex, const std::vector<codex::TargetPhone>& phones,

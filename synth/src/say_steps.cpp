@@ -125,14 +125,11 @@ std::vector<float> FaceSpeech::Speak(const Eigen::MatrixXd& codex_markers, const
 SayInputs CheckSayInputs(const face::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                          const SayOptions& options, SaySummary& summary) {
   SayInputs inputs{.mapping = CheckPhoneMapping(codex, codex_name, options.language, options.phone_mapping_file),
-                   .retarget = RetargetToModel(codex, model, codex_name),
-                   .head = HeadMotionLoop(codex.contents().head_motion, options.head, options.fps)};
+                   .retarget = RetargetToModel(codex, model, codex_name)};
   summary.fallbacks = inputs.mapping.fallbacks;
   if (!inputs.retarget.identity)
     summary.notes.push_back("markers retargeted onto face '" + model.name() + "' (rest: " + inputs.retarget.rest + ")");
   inputs.closed_aperture_mm = options.close_bilabials ? CodexClosedLipAperture(codex) : 0.0;
-  if (options.head.kind != HeadMode::Kind::kFixed && !inputs.head.moving())
-    summary.notes.push_back("head fixed: the codex has no natural head motion");
   if (options.audio == SayAudio::kFace)
     inputs.face_speech.emplace(codex, codex_name, inputs.retarget.identity ? &model : nullptr, options);
   return inputs;
@@ -141,10 +138,12 @@ SayInputs CheckSayInputs(const face::FaceModel& model, const codex::Codex& codex
 FirstSpeech SpeakFirstChunk(const SayPlan& plan, const SayOptions& options, SaySummary& summary) {
   FirstSpeech first;
   first.speak = options.front_end;
-  first.speak.waveform = options.audio == SayAudio::kTts;
+  // A silent movie's head still follows the voice: the waveform is made, not written.
+  first.speak.waveform = options.audio == SayAudio::kTts ||
+                         (options.audio == SayAudio::kNone && options.head.kind != HeadMode::Kind::kFixed);
   first.spoken = frontend::SpeakChunk(plan.chunks[0], options.language, first.speak);
   first.audio_rate_hz = options.audio == SayAudio::kFace ? options.face_audio_rate_hz : 0;
-  if (first.speak.waveform) {
+  if (options.audio == SayAudio::kTts) {
     if (!first.spoken.audio || first.spoken.audio->rate_hz <= 0)
       throw InputError("text", "chunk 1", "the speech synthesiser gave no audio for " + Quoted(plan.chunks[0]));
     first.audio_rate_hz = first.spoken.audio->rate_hz;
@@ -261,7 +260,8 @@ ChunkRenderer::ChunkRenderer(const face::FaceModel& model, const codex::Codex& c
       audio_rate_hz_(audio_rate_hz),
       outputs_(outputs),
       summary_(summary),
-      faces_(model, options.render),
+      faces_(model, {.render = options.render, .framing = options.framing, .eyes = options.eyes, .seed = options.seed}),
+      head_({.mode = options.head, .fps = options.fps, .seed = options.seed, .pivot = faces_.landmarks().neck_pivot}),
       frames_after_(plan.FramesAfter()),
       progress_{0, static_cast<int>(plan.chunks.size()), 0, frames_after_[0] + plan.chunk_frames[0]} {}
 
@@ -278,7 +278,12 @@ void ChunkRenderer::Render(SayChunk& c, ViaSequence& via) {
   if (options_.explain) summary_.explanation += codex::ExplainSelection(codex_, c.targets, c.selection);
   summary_.phones += static_cast<int>(c.targets.size());
   const std::vector<float> audio = ChunkAudio(c, codex_markers);
-  WriteFrames(markers, audio);
+  // The head follows the chunk's voice: the movie's audio, or with --audio none the waveform
+  // made for it alone.
+  corpus::Audio voice;
+  if (audio_rate_hz_ > 0) voice = {audio_rate_hz_, audio};
+  else if (c.spoken.audio) voice = std::move(*c.spoken.audio);
+  WriteFrames(markers, audio, head_.Next(voice, c.frames));
   frames_done_ += c.frames;
   samples_done_ += audio.size();
   ++summary_.chunks;
@@ -318,12 +323,14 @@ std::vector<float> ChunkRenderer::ChunkAudio(SayChunk& c, const Eigen::MatrixXd&
 }
 
 // Each frame with its span of audio, so the muxer never waits long.
-void ChunkRenderer::WriteFrames(const Eigen::MatrixXd& markers, const std::vector<float>& audio) {
+void ChunkRenderer::WriteFrames(const Eigen::MatrixXd& markers, const std::vector<float>& audio,
+                                const std::vector<Eigen::Matrix4f>& head_poses) {
   const double fps = options_.fps;
   std::size_t audio_pushed = 0;
   for (int f = 0; f < static_cast<int>(markers.rows()); ++f) {
     const Eigen::VectorXd row = markers.row(f).transpose();
-    outputs_.AddFrame(faces_.Render(row, inputs_.head.Pose(frames_done_ + f)), (frames_done_ + f) / fps, row);
+    const double time_s = (frames_done_ + f) / fps;
+    outputs_.AddFrame(faces_.Render(row, head_poses[f], time_s), time_s, row);
     if (audio_rate_hz_ > 0) {
       const auto until = std::min(
           audio.size(),

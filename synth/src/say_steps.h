@@ -23,6 +23,7 @@
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/phone_mapping.h"
 #include "viaface/synth/say.h"
+#include "viaface/synth/voice_head_motion.h"
 
 namespace viaface::synth::detail {
 
@@ -71,18 +72,17 @@ class FaceSpeech {
 struct SayInputs {
   PhoneMapping mapping;
   MarkerRetarget retarget;
-  HeadMotionLoop head;
   double closed_aperture_mm = 0;         // CodexClosedLipAperture, when closing bilabials
   std::optional<FaceSpeech> face_speech = std::nullopt;  // --audio face
 };
-/// In this order: the phone mapping, the retarget, the head motion, then --audio face. Notes
-/// and fallbacks go to `summary`.
+/// In this order: the phone mapping, the retarget, then --audio face. Notes and fallbacks go to
+/// `summary`.
 SayInputs CheckSayInputs(const face::FaceModel& model, const codex::Codex& codex, const std::string& codex_name,
                          const SayOptions& options, SaySummary& summary);
 
 /// The first chunk's speech, made before the outputs open: with tts its audio rate is the movie's.
 struct FirstSpeech {
-  frontend::FrontEndOptions speak;  // how every chunk is spoken (waveform for tts)
+  frontend::FrontEndOptions speak;  // how every chunk is spoken (waveform for tts, and for the head with none)
   frontend::SpokenChunk spoken;
   int audio_rate_hz = 0;            // of the movie's audio; 0 for none
 };
@@ -157,7 +157,8 @@ class ChunkStream {
 
 /// Renders chunk after chunk into the outputs: the spline through the chunk's window of the via
 /// sequence, face markers, labels on the movie's clock, audio kept in sync with the frames
-/// (the audio written always round(frames · rate / fps) samples), frames and progress.
+/// (the audio written always round(frames · rate / fps) samples), the head moved by the chunk's
+/// voice (VoiceHeadMotion, continuous across chunks), frames and progress.
 class ChunkRenderer {
  public:
   ChunkRenderer(const face::FaceModel& model, const codex::Codex& codex, const SayPlan& plan,
@@ -171,7 +172,8 @@ class ChunkRenderer {
  private:
   void AddLabels(const SayChunk& chunk);
   std::vector<float> ChunkAudio(SayChunk& chunk, const Eigen::MatrixXd& codex_markers) const;
-  void WriteFrames(const Eigen::MatrixXd& markers, const std::vector<float>& audio);
+  void WriteFrames(const Eigen::MatrixXd& markers, const std::vector<float>& audio,
+                   const std::vector<Eigen::Matrix4f>& head_poses);
 
   const codex::Codex& codex_;
   const SayInputs& inputs_;
@@ -180,6 +182,7 @@ class ChunkRenderer {
   SayOutputs& outputs_;
   SaySummary& summary_;
   FaceFrameRenderer faces_;
+  VoiceHeadMotion head_;
   std::vector<long> frames_after_;  // estimated frames of the chunks after chunk k
   SayProgress progress_;
   long frames_done_ = 0;             // the movie's clock: frames_done_ / fps

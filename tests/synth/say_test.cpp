@@ -16,7 +16,6 @@
 #include "viaface/corpus/corpus_manifest.h"
 #include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
-#include "viaface/corpus/rigid_transform.h"
 #include "viaface/face/builtin_head.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/synth/codex_training.h"
@@ -223,54 +222,6 @@ TEST_F(SayTest, AFaceLackingACodexMarkerIsRefusedNamingBoth) {
     EXPECT_NE(std::string(e.what()).find("CHEEK_L"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("builtin-no-cheek"), std::string::npos) << e.what();
   }
-}
-
-Eigen::Vector3d RotationOf(const Eigen::Matrix4f& m) {
-  return corpus::RotationVectorFromMatrix(m.topLeftCorner<3, 3>().cast<double>());
-}
-
-TEST(HeadMotionLoop, PlaysForwardThenBackwardWithoutAJump) {
-  codex::CodexHeadMotion motion;
-  motion.rate_hz = 30.0;
-  motion.pose = Eigen::MatrixXd::Zero(10, 6);
-  for (int f = 0; f < 10; ++f) {
-    motion.pose(f, 0) = 0.002 * f;  // rx ramps to 0.018 rad
-    motion.pose(f, 3) = 0.5 * f;    // tx ramps to 4.5 mm
-  }
-  const HeadMotionLoop loop(motion, HeadMode{}, 60.0);  // resampled to 20 frames at 60 Hz
-  ASSERT_TRUE(loop.moving());
-  ASSERT_EQ(loop.period_frames(), 38);
-  EXPECT_NEAR(RotationOf(loop.Pose(0)).x(), 0.0, 1e-7);
-  EXPECT_NEAR(RotationOf(loop.Pose(18)).x(), 0.018, 1e-6);  // frame 18 at 60 Hz = 0.3 s = input frame 9
-  EXPECT_NEAR(loop.Pose(18)(0, 3), 4.5, 1e-5);
-  double largest_step = 0;
-  for (long g = 0; g < 200; ++g) {
-    const double step = (loop.Pose(g + 1) - loop.Pose(g)).cwiseAbs().maxCoeff();
-    largest_step = std::max(largest_step, step);
-    EXPECT_LE(step, 0.25 + 1e-5) << "jump at frame " << g;  // 0.5 mm per input frame = 0.25 mm per output frame
-  }
-  EXPECT_GT(largest_step, 0.2);
-  for (long j = 0; j < 19; ++j) EXPECT_TRUE(loop.Pose(19 + j).isApprox(loop.Pose(19 - j))) << j;  // mirrored at the end
-  EXPECT_TRUE(loop.Pose(38).isApprox(loop.Pose(0)));
-  EXPECT_TRUE(loop.Pose(38 * 50 + 7).isApprox(loop.Pose(7)));
-}
-
-TEST(HeadMotionLoop, FixedScaledAndEmpty) {
-  codex::CodexHeadMotion motion;
-  motion.rate_hz = 60.0;
-  motion.pose = Eigen::MatrixXd::Zero(5, 6);
-  motion.pose.col(1).setConstant(0.04);
-  motion.pose.col(5).setConstant(2.0);
-  HeadMode fixed;
-  fixed.kind = HeadMode::Kind::kFixed;
-  EXPECT_FALSE(HeadMotionLoop(motion, fixed, 60.0).moving());
-  EXPECT_TRUE(HeadMotionLoop(motion, fixed, 60.0).Pose(3).isIdentity());
-  const HeadMotionLoop half(motion, ParseHeadMode("scaled:0.5"), 60.0);
-  EXPECT_NEAR(RotationOf(half.Pose(2)).y(), 0.02, 1e-6);
-  EXPECT_NEAR(half.Pose(2)(2, 3), 1.0, 1e-5);
-  const HeadMotionLoop none(codex::CodexHeadMotion{}, HeadMode{}, 60.0);
-  EXPECT_FALSE(none.moving());
-  EXPECT_TRUE(none.Pose(100).isIdentity());
 }
 
 std::string Bytes(const fs::path& path) {

@@ -16,6 +16,8 @@
 #include "viaface/face/face_model.h"
 #include "viaface/frontend/speech.h"
 #include "viaface/render/renderer.h"
+#include "viaface/synth/eye_motion.h"
+#include "viaface/synth/framing.h"
 
 namespace viaface::synth {
 
@@ -30,6 +32,9 @@ HeadMode ParseHeadMode(const std::string& text);
 struct AnimateOptions {
   double fps = 60.0;                    // output frame rate; the track is resampled if it differs
   render::RenderOptions render;         // size, background, view angle, MSAA
+  Framing framing = Framing::kHead;     // the camera (framing.h)
+  EyeMotionOptions eyes;                // blinks and gaze (eye_motion.h)
+  std::uint64_t seed = kDefaultSeed;    // of the blinks and gaze
   HeadMode head;
   /// Audio longer or shorter than the markers by at most this is trimmed or padded with
   /// silence to the movie's length; a larger mismatch is refused (InputError).
@@ -64,25 +69,48 @@ struct AnimateSummary {
   int frames_without_markers = 0;
 };
 
+/// How FaceFrameRenderer draws: the renderer's options (size, view, background, MSAA), the
+/// camera's framing, and the blinks and gaze added to every frame.
+struct FaceFrameOptions {
+  render::RenderOptions render;
+  Framing framing = Framing::kHead;
+  EyeMotionOptions eyes;
+  std::uint64_t seed = kDefaultSeed;
+};
+
 /// Face-marker frames → rendered images, one frame at a time: the gap-aware estimator
 /// (eqs. 11–15; a frame with no face marker at all holds the previous shape), the model's
-/// render positions, and an offscreen renderer whose camera is framed on the mean face.
-/// Shared by animate and say, so both draw the same face from the same markers. One thread.
+/// render positions with the frame's blink and gaze (outside the PCA face: they never move the
+/// markers), and an offscreen renderer whose camera is framed on the face (FrameFace). The gaze
+/// is the EyeMotion offset from the camera's direction as seen from the eyes in the head's
+/// frame, so the eyes stay on the camera while the head moves. Shared by animate and say, so
+/// both draw the same face from the same markers. One thread.
 class FaceFrameRenderer {
  public:
   /// Throws InputError when the OpenGL context cannot be made.
-  FaceFrameRenderer(const face::FaceModel& model, const render::RenderOptions& options);
-  /// Render positions (3 × (N + D)) of one frame of face markers (3Mf, the model's
-  /// FaceMarkerIndices() order, NaN gaps). Updates the held shape.
-  Eigen::Matrix3Xf Positions(const Eigen::VectorXd& face_markers);
-  /// The frame rendered with the rigid head pose (model frame); valid until the next call.
-  const render::Image& Render(const Eigen::VectorXd& face_markers,
-                              const Eigen::Matrix4f& head_pose = Eigen::Matrix4f::Identity());
+  FaceFrameRenderer(const face::FaceModel& model, const FaceFrameOptions& options);
+  /// The shape (3N) of one frame of face markers (3Mf, the model's FaceMarkerIndices() order,
+  /// NaN gaps). Updates the held coefficients.
+  Eigen::VectorXd Shape(const Eigen::VectorXd& face_markers);
+  /// The blink and gaze of the frame at time_s (movie clock) seen with this head pose.
+  face::RenderExtras Extras(double time_s, const Eigen::Matrix4f& head_pose);
+  /// Open eyes looking at the camera from a head in this pose (no gaze when gaze is disabled).
+  face::RenderExtras LookingAtCamera(const Eigen::Matrix4f& head_pose = Eigen::Matrix4f::Identity()) const;
+  /// The frame at time_s rendered with the rigid head pose (model frame); valid until the next call.
+  const render::Image& Render(const Eigen::VectorXd& face_markers, const Eigen::Matrix4f& head_pose, double time_s);
+  /// A shape (3N) rendered with the given extras, no schedule involved (stills, contact sheets).
+  const render::Image& RenderShape(const Eigen::VectorXd& shape, const face::RenderExtras& extras,
+                                   const Eigen::Matrix4f& head_pose = Eigen::Matrix4f::Identity());
   render::Renderer& renderer() { return renderer_; }
+  const FaceLandmarks& landmarks() const { return landmarks_; }
+  const FramedCamera& framed() const { return framed_; }
 
  private:
   const face::FaceModel& model_;
+  FaceLandmarks landmarks_;
+  FramedCamera framed_;
   render::Renderer renderer_;
+  EyeMotion eyes_;
   Eigen::VectorXd coeffs_;  // C: the last estimated coefficients (held through empty frames)
 };
 

@@ -44,9 +44,14 @@ struct SayOptions {
   frontend::Language language = frontend::Language::kEnglish;  // the caller resolves auto with DetectLanguage
   frontend::FrontEndOptions front_end;               // rate; waveform set from audio
   SayAudio audio = SayAudio::kTts;
-  HeadMode head;                           // natural: the codex's head motion, looped back and forth
+  /// natural: driven by the voice (VoiceHeadMotion: F0 nods, a slow seeded drift); scaled:K; fixed.
+  /// With --audio none the voice is still made (flite / espeak-ng), for the head only.
+  HeadMode head;
   double fps = 60.0;
   render::RenderOptions render;
+  Framing framing = Framing::kHead;        // the camera (framing.h)
+  EyeMotionOptions eyes;                   // blinks and gaze (eye_motion.h)
+  std::uint64_t seed = kDefaultSeed;       // of the blinks, the gaze and the head's drift
   std::string x264_preset = "veryfast";
   int crf = 20;
   codex::SelectionOptions selection;
@@ -72,8 +77,7 @@ struct SaySummary {
   std::vector<std::string> fallbacks;    // phone-mapping fallbacks used
   std::string explanation;               // when options.explain
   int audio_rate_hz = 0;                 // of the audio stream (0 when none)
-  /// What the run decided on its own, for the record: "head fixed: the codex has no natural
-  /// head motion", "skipped chunk 3 (punctuation only): '…'", "markers retargeted onto face
+  /// What the run decided on its own, for the record: "skipped chunk 3 (punctuation only): '…'", "markers retargeted onto face
   /// 'ict' (rest: relaxed posture)".
   std::vector<std::string> notes;
   int skipped_chunks = 0;                // chunks of punctuation only, dropped
@@ -179,22 +183,5 @@ struct MarkerRetarget {
 /// Throws InputError(codex name, "markers", …) naming the codex marker the model lacks and the model.
 MarkerRetarget RetargetToModel(const codex::Codex& codex, const face::FaceModel& model,
                                const std::string& codex_name = "codex");
-
-/// The codex's natural head motion as the renderer's pose per output frame (--head natural or
-/// scaled:K): resampled to fps (linear in the rotation vector and translation, which stay
-/// small about the mean pose) and played forward then backward, so a movie longer than the
-/// stretch never jumps. Poses are rigid transforms in the model's frame. Empty codex motion or
-/// a fixed head gives the identity.
-class HeadMotionLoop {
- public:
-  HeadMotionLoop(const codex::CodexHeadMotion& motion, const HeadMode& mode, double fps);
-  /// The pose of global frame `frame` (≥ 0).
-  Eigen::Matrix4f Pose(long frame) const;
-  bool moving() const { return !poses_.empty(); }
-  int period_frames() const;  // 2 (F − 1), or 0 when still
-
- private:
-  std::vector<Eigen::Matrix4f> poses_;  // F frames at fps
-};
 
 }  // namespace viaface::synth
