@@ -93,7 +93,7 @@ namespace animate_command {
 
 struct AnimateArgs {
   std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output, view = "0,0";
-  std::string background = "#7a808a";
+  std::string background = "#7a808a", assets;
   std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
@@ -146,13 +146,13 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::string face = args.face;
     if (!args.face_given && stream.header.basis == codex::ChannelBasis::kFaceCoefficients)
       face = stream.header.model_name;
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, {}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, {.assets_dir = args.assets}));
     prepared = synth::FaceDriveFromViaPoints(stream, *loaded, options.fps, args.viapoints);
   } else {
     corpus::MarkerFileOptions read;
     read.head_markers = args.head_markers;
     track = corpus::ReadMarkerFile(args.markers, read);
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
     prepared = synth::PrepareFaceDrive(*track, *loaded, options, args.markers);
   }
   const face::FaceModel& model = *loaded;
@@ -245,6 +245,8 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                                "Face: auto, builtin, ict, makehuman, or a .vfm model file (with --viapoints and a "
                                "coefficient stream: the stream's own face by default)")
                    ->capture_default_str();
+  cmd->add_option("--assets", args->assets,
+                  "Third-party data folder of ict and makehuman (default: $VIAFACE_ASSETS, then the user data dir)");
   cmd->add_option("--head", args->head, "Head motion: natural, fixed, or scaled:K")->capture_default_str();
   cmd->add_option("--head-markers", args->head_markers, "Names of head markers (if the CSV header does not say)")
       ->delimiter(',');

@@ -67,7 +67,7 @@ void RunPose(const PoseArgs& args, const GlobalOptions& global) {
 }
 
 struct SheetArgs {
-  std::string face, output, size = "320x240", framing = "head", background = "#7a808a";
+  std::string face, output, size = "320x240", framing = "head", background = "#7a808a", assets;
   int samples = 4;
 };
 
@@ -77,7 +77,7 @@ void RunSheet(const SheetArgs& args, const GlobalOptions& global) {
   options.framing = synth::ParseFraming(args.framing);
   options.cell.background = ParseColour(args.background);
   options.cell.samples = args.samples;
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
   const synth::FaceSheet sheet = synth::MakeFaceSheet(model, options);
   render::WritePng(args.output, sheet.image);
   for (std::size_t k = 0; k < sheet.cells.size(); ++k) {
@@ -165,6 +165,7 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
       "         viaface face sheet makehuman --framing mouth --size 480x360 -o makehuman-mouths.png");
   s->add_option("FACE", sheet->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
   s->add_option("-o,--output", sheet->output, "PNG to write (atomically)")->required();
+  s->add_option("--assets", sheet->assets, "Third-party data folder (default: $VIAFACE_ASSETS, then the user data dir)");
   s->add_option("--size", sheet->size, "Size of one cell WxH")->capture_default_str();
   s->add_option("--framing", sheet->framing, "Camera: head, shoulders or mouth (as for say)")->capture_default_str();
   s->add_option("--background", sheet->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();

@@ -35,7 +35,7 @@ namespace say_command {
 
 struct SayArgs {
   std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "auto", codex;
-  std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default";
+  std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default", assets;
   std::vector<std::string> also;
   double rate = 1.0, fps = 60.0;
   int crf = 20, chunk_words = 40;
@@ -153,7 +153,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   synth::SayOptions options = MakeOptions(args, language);
   options.also = also;
 
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, language, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;
@@ -363,6 +363,8 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
                   "Face: auto (the most complete face installed: ict, else makehuman, else builtin), builtin, ict, "
                   "makehuman, or a .vfm model file")
       ->capture_default_str();
+  cmd->add_option("--assets", args->assets,
+                  "Third-party data folder of ict and makehuman (default: $VIAFACE_ASSETS, then the user data dir)");
   cmd->add_option("--codex", args->codex,
                   "Codex file (viaface codex build); default: the built-in codex of the language (built-in face, "
                   "retargeted onto other faces)");

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <numbers>
 #include <sstream>
@@ -21,6 +22,7 @@
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/png_io.h"
 #include "viaface/render/renderer.h"
+#include "viaface/synth/framing.h"
 
 namespace fs = std::filesystem;
 
@@ -182,7 +184,7 @@ struct MouthComparison {
 MouthComparison CompareOpenAndClosedStills(const std::string& face, const fs::path& markers, const fs::path& dir) {
   const fs::path open = dir / (face + "-open.png"), closed = dir / (face + "-closed.png");
   for (const auto& [time, path] : {std::pair{kOpenTime, open}, std::pair{kClosedTime, closed}}) {
-    const auto run = RunViaface("animate --face " + face + " --head fixed --no-audio --markers " + Quote(markers) +
+    const auto run = RunViaface("animate --face " + face + " --head fixed --blink off --gaze off --no-audio --markers " + Quote(markers) +
                                 " --still " + std::to_string(time) + " -o " + Quote(path));
     EXPECT_EQ(run.exit_code, 0) << run.output;
   }
@@ -192,8 +194,8 @@ MouthComparison CompareOpenAndClosedStills(const std::string& face, const fs::pa
   EXPECT_EQ(open_image.height, 480);
 
   const auto model = viaface::face::FaceModel::Load(viaface::face::ResolveFaceModel(face, {}));
-  viaface::render::Renderer renderer(model.topology());
-  renderer.FrameCamera(model.RenderPositions(model.mean()));
+  const viaface::render::Camera camera =
+      viaface::synth::FrameFace(model, viaface::synth::Framing::kHead, viaface::render::RenderOptions{}).camera;
   const auto& names = model.posture_names();
   const int open_index = static_cast<int>(std::find(names.begin(), names.end(), "open") - names.begin());
   EXPECT_LT(open_index, model.posture_count());
@@ -203,7 +205,7 @@ MouthComparison CompareOpenAndClosedStills(const std::string& face, const fs::pa
   for (std::size_t m = 0; m < model.markers().size(); ++m) {
     const auto& name = model.markers()[m].name;
     const Eigen::Vector3f pixel = viaface::render::ProjectToPixel(
-        renderer.camera(), markers_mm.segment<3>(3 * m).cast<float>(), 640, 480);
+        camera, markers_mm.segment<3>(3 * m).cast<float>(), 640, 480);
     if (name.rfind("LIP_", 0) == 0 || name.rfind("MOUTH_CORNER", 0) == 0) mouth.extend(pixel.head<2>());
     if (name.rfind("HEAD_FOREHEAD", 0) == 0) forehead.extend(pixel.head<2>());
   }
@@ -239,12 +241,38 @@ TEST_F(CliTest, StillOfTheWideOpenFrameDiffersFromTheClosedFrameInTheMouthRegion
       << "open " << c.open_mouth.dark_share << " closed " << c.closed_mouth.dark_share;
 }
 
+// --framing mouth brings the camera to the lips (FrameFace's camera, as the CLI uses it): the
+// open and closed stills differ over the lip markers' box, which spans most of the frame.
+TEST_F(CliTest, MouthFramingFillsTheFrameWithTheLips) {
+  std::map<double, viaface::render::Image> stills;
+  for (double time : {kOpenTime, kClosedTime}) {
+    const fs::path out = Dir() / ("mouth-" + std::to_string(time) + ".png");
+    const auto run = RunViaface("animate --face builtin --head fixed --blink off --gaze off --no-audio --framing mouth --size 320x240 "
+                                "--markers " + Quote(Markers()) + " --still " + std::to_string(time) + " -o " + Quote(out));
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+    stills[time] = viaface::render::ReadPng(out);
+  }
+  const auto model = viaface::face::FaceModel::Load(viaface::face::ResolveFaceModel("builtin", {}));
+  viaface::render::RenderOptions options;
+  options.width = 320;
+  options.height = 240;
+  const auto camera = viaface::synth::FrameFace(model, viaface::synth::Framing::kMouth, options).camera;
+  const Eigen::VectorXd markers = model.MarkersOfShape(model.mean());
+  Eigen::AlignedBox2f lips;
+  for (std::size_t m = 0; m < model.markers().size(); ++m)
+    if (model.markers()[m].name.rfind("MOUTH_CORNER", 0) == 0 || model.markers()[m].name.rfind("LIP_", 0) == 0)
+      lips.extend(viaface::render::ProjectToPixel(camera, markers.segment<3>(3 * m).cast<float>(), 320, 240).head<2>());
+  EXPECT_GE(lips.sizes().x() / 320.0, 0.40);
+  const RegionStats open = Stats(stills[kOpenTime], lips), closed = Stats(stills[kClosedTime], lips);
+  EXPECT_GT(open.dark_share, closed.dark_share + 0.1) << open.dark_share << " vs " << closed.dark_share;
+}
+
 TEST_F(CliTest, HeadMotionIsRestoredOrFixed) {
   // With the head fixed, frames at the same posture but different head poses are identical
   // up to noise; with natural head motion they differ.
   auto still = [&](const std::string& head, double t) {
     const fs::path out = Dir() / ("head-" + head + "-" + std::to_string(t) + ".png");
-    const auto run = RunViaface("animate --face builtin --no-audio --head " + head + " --markers " + Quote(Markers()) +
+    const auto run = RunViaface("animate --face builtin --no-audio --blink off --gaze off --head " + head + " --markers " + Quote(Markers()) +
                          " --still " + std::to_string(t) + " -o " + Quote(out));
     EXPECT_EQ(run.exit_code, 0) << run.output;
     return viaface::render::ReadPng(out);

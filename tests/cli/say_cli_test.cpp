@@ -27,6 +27,7 @@
 #include "viaface/synth/codex_training.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/face_acoustics.h"
+#include "viaface/synth/framing.h"
 #include "viaface/synth/gestural_model.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
@@ -144,15 +145,15 @@ RegionStats Stats(const render::Image& image, const Eigen::AlignedBox2f& box) {
   return s;
 }
 
-// The mouth region of the built-in face in a width × height frame with the head fixed: the
-// projected lip and mouth-corner markers of its wide-open posture, with a margin.
+// The mouth region of the built-in face in a width × height frame with the head fixed (in the
+// head framing say uses): the projected lip and mouth-corner markers of its wide-open posture,
+// with a margin.
 Eigen::AlignedBox2f MouthBox(int width, int height) {
   const face::FaceModel& model = Builtin();
   render::RenderOptions options;
   options.width = width;
   options.height = height;
-  render::Renderer renderer(model.topology(), options);
-  renderer.FrameCamera(model.RenderPositions(model.mean()));
+  const render::Camera camera = synth::FrameFace(model, synth::Framing::kHead, options).camera;
   const auto& names = model.posture_names();
   const int open = static_cast<int>(std::find(names.begin(), names.end(), "open") - names.begin());
   const Eigen::VectorXd markers = model.MarkersOfShape(model.ShapeFromCoefficients(model.posture_coefficients().col(open)));
@@ -160,7 +161,7 @@ Eigen::AlignedBox2f MouthBox(int width, int height) {
   for (std::size_t m = 0; m < model.markers().size(); ++m) {
     const auto& name = model.markers()[m].name;
     if (name.rfind("LIP_", 0) != 0 && name.rfind("MOUTH_CORNER", 0) != 0) continue;
-    mouth.extend(render::ProjectToPixel(renderer.camera(), markers.segment<3>(3 * m).cast<float>(), width, height).head<2>());
+    mouth.extend(render::ProjectToPixel(camera, markers.segment<3>(3 * m).cast<float>(), width, height).head<2>());
   }
   mouth.extend(mouth.min() - Eigen::Vector2f(3, 3));
   mouth.extend(mouth.max() + Eigen::Vector2f(3, 3));
@@ -251,20 +252,28 @@ void CheckSayOutputs(const fs::path& movie, int width, int height, const fs::pat
   EXPECT_LT(worst_closure, closed_aperture + 0.1) << "a bilabial whose lips stay apart (mm)";
   EXPECT_GT(weakest_opening, rest + 5.0) << "an open vowel whose lips barely part (mm; rest " << rest << " mm)";
 
-  // Pixels: the mouth region is darker (cavity, teeth in shadow) at the widest open vowel than
-  // at the firmest bilabial closure.
+  // Pixels: the mouth region shows the dark cavity at the widest open vowel and not at the
+  // firmest bilabial closure, and looks different. (Its mean luminance is no test: in the head
+  // framing the lit teeth and tongue fill as much of the opening as the shadow does, and the
+  // opening between the inner lip markers is brighter than the lips that close it.)
   const Eigen::AlignedBox2f mouth = MouthBox(width, height);
-  const RegionStats open = Stats(render::DecodeMovieFrame(movie, open_frame), mouth);
-  const RegionStats closed = Stats(render::DecodeMovieFrame(movie, closed_frame), mouth);
+  const render::Image open_image = render::DecodeMovieFrame(movie, open_frame);
+  const render::Image closed_image = render::DecodeMovieFrame(movie, closed_frame);
+  const RegionStats open = Stats(open_image, mouth), closed = Stats(closed_image, mouth);
   EXPECT_GT(open.dark_share, closed.dark_share + 0.03)
       << "open frame " << open_frame << ": " << open.dark_share << ", closed frame " << closed_frame << ": "
       << closed.dark_share;
-  EXPECT_LT(open.mean, closed.mean - 0.02) << open.mean << " vs " << closed.mean;
+  double change = 0;
+  int n = 0;
+  for (int y = std::max(0, int(mouth.min().y())); y < std::min(height, int(mouth.max().y())); ++y)
+    for (int x = std::max(0, int(mouth.min().x())); x < std::min(width, int(mouth.max().x())); ++x, ++n)
+      for (int c = 0; c < 3; ++c) change += std::abs(int(open_image.Pixel(x, y)[c]) - int(closed_image.Pixel(x, y)[c])) / 255.0;
+  EXPECT_GT(change / (3 * std::max(n, 1)), 0.06) << "the mouth region barely changes between open and closed";
 }
 
 TEST_F(SayCliTest, EnglishSentenceGivesASyncedMovieWhoseMouthFollowsThePhones) {
   const fs::path movie = Dir() / "birch.mp4";
-  const auto run = RunViaface("say \"The birch canoe slid on the smooth planks.\" --codex " + Quote(EnglishCodex()) +
+  const auto run = RunViaface("say --face builtin \"The birch canoe slid on the smooth planks.\" --codex " + Quote(EnglishCodex()) +
                               " --head fixed --also wav,csv,textgrid,vpt --explain -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   CheckSayOutputs(movie, 640, 480, EnglishCodex());
@@ -276,12 +285,12 @@ TEST_F(SayCliTest, EnglishSentenceGivesASyncedMovieWhoseMouthFollowsThePhones) {
 
 TEST_F(SayCliTest, JapaneseRomajiGivesASyncedMovieWhoseMouthFollowsThePhones) {
   const fs::path movie = Dir() / "mukashi.mp4";
-  const auto run = RunViaface("say --lang ja \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
+  const auto run = RunViaface("say --face builtin --lang ja \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
                               " --head fixed --size 320x240 --also wav,csv,textgrid,vpt -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   CheckSayOutputs(movie, 320, 240, JapaneseCodex());
   // auto detects the romaji as Japanese.
-  const auto automatic = RunViaface("say \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
+  const auto automatic = RunViaface("say --face builtin \"mukashi mukashi aru tokoro ni\" --codex " + Quote(JapaneseCodex()) +
                                     " --audio none --size 160x120 -o " + Quote(Dir() / "mukashi-auto.mp4"));
   EXPECT_EQ(automatic.exit_code, 0) << automatic.output;
 }
@@ -303,7 +312,7 @@ std::vector<double> FrameLogRms(const corpus::Audio& audio, int frames) {
 // long as the video, audible, and louder where the lips are apart than where they meet.
 TEST_F(SayCliTest, AudioFromTheFaceIsSyncedAndLoudestWhereTheMouthIsOpen) {
   const fs::path movie = Dir() / "face-audio.mp4";
-  const auto run = RunViaface("say \"Bob bought a big bag of bagels, and papa may buy a map.\" --audio face --codex " +
+  const auto run = RunViaface("say --face builtin \"Bob bought a big bag of bagels, and papa may buy a map.\" --audio face --codex " +
                               Quote(EnglishCodex()) + " --acoustic-model " + Quote(EnglishAcousticModel()) +
                               " --head fixed --size 160x120 --also wav,csv,textgrid -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -355,14 +364,14 @@ TEST_F(SayCliTest, AudioFromTheFaceIsSyncedAndLoudestWhereTheMouthIsOpen) {
 
 TEST_F(SayCliTest, TwoRunsGiveByteIdenticalFiles) {
   for (const std::string name : {"one", "two"}) {
-    const auto run = RunViaface("say \"Bob bought a big bag.\" --codex " + Quote(EnglishCodex()) +
+    const auto run = RunViaface("say --face builtin \"Bob bought a big bag.\" --codex " + Quote(EnglishCodex()) +
                                 " --size 160x120 --also wav,csv,textgrid,vpt -o " + Quote(Dir() / (name + ".mp4")));
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
   for (const std::string ext : {".mp4", ".wav", ".csv", ".TextGrid", ".vpt"})
     EXPECT_TRUE(Contents(Dir() / ("one" + ext)) == Contents(Dir() / ("two" + ext))) << ext << " differs";
   for (const std::string name : {"face-one", "face-two"}) {
-    const auto run = RunViaface("say \"Bob bought a big bag.\" --audio face --acoustic-model " +
+    const auto run = RunViaface("say --face builtin \"Bob bought a big bag.\" --audio face --acoustic-model " +
                                 Quote(EnglishAcousticModel()) + " --codex " + Quote(EnglishCodex()) +
                                 " --size 160x120 --also wav -o " + Quote(Dir() / (name + ".mp4")));
     ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -376,7 +385,7 @@ TEST_F(SayCliTest, ALongTextIsSpokenInChunksThatStayInSync) {
   for (int i = 0; i < 6; ++i) text += "Bob bought a big bag of bagels, and papa may buy a map. ";
   std::ofstream(Dir() / "long.txt") << text;
   const fs::path movie = Dir() / "long.mkv";
-  const auto run = RunViaface("say --text-file " + Quote(Dir() / "long.txt") + " --codex " +
+  const auto run = RunViaface("say --face builtin --text-file " + Quote(Dir() / "long.txt") + " --codex " +
                               Quote(EnglishCodex()) + " --chunk-words 8 --size 64x48 --preset ultrafast -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const render::MovieInfo info = render::ProbeMovie(movie);
@@ -387,7 +396,7 @@ TEST_F(SayCliTest, ALongTextIsSpokenInChunksThatStayInSync) {
 
 TEST_F(SayCliTest, SilentMovieAndTheSummaryLine) {
   const fs::path movie = Dir() / "silent.mp4";
-  const std::string command = std::string(VIAFACE_BINARY) + " say \"Papa may buy a map.\" --audio none --codex " +
+  const std::string command = std::string(VIAFACE_BINARY) + " say --face builtin \"Papa may buy a map.\" --audio none --codex " +
                               Quote(EnglishCodex()) + " --size 160x120 -o " + Quote(movie) + " 2>&1";
   FILE* pipe = ::popen(command.c_str(), "r");  // without --quiet: the summary line
   std::string output;
@@ -401,11 +410,57 @@ TEST_F(SayCliTest, SilentMovieAndTheSummaryLine) {
   EXPECT_FALSE(info.has_audio);
 }
 
+// The look of a talking face: --aspect picks the 16:9 size, the head moves with the voice by
+// default and not with --head fixed, and a seed gives the same movie twice.
+TEST_F(SayCliTest, AspectHeadMotionAndSeed) {
+  const std::string say = "say --face builtin \"Papa may buy a map.\" --audio none --preset ultrafast --codex " + Quote(EnglishCodex());
+  const auto wide = RunViaface(say + " --aspect 16:9 --framing shoulders -o " + Quote(Dir() / "wide.mp4"));
+  ASSERT_EQ(wide.exit_code, 0) << wide.output;
+  const render::MovieInfo info = render::ProbeMovie(Dir() / "wide.mp4");
+  EXPECT_EQ(info.width, 1280);
+  EXPECT_EQ(info.height, 720);
+
+  auto movie = [&](const std::string& name, const std::string& options) {
+    const auto run = RunViaface(say + " --size 160x120 " + options + " -o " + Quote(Dir() / (name + ".mp4")));
+    EXPECT_EQ(run.exit_code, 0) << run.output;
+    return Dir() / (name + ".mp4");
+  };
+  const fs::path natural = movie("natural", ""), again = movie("again", ""), fixed = movie("fixed", "--head fixed");
+  const fs::path other = movie("other-seed", "--seed 8");
+  EXPECT_TRUE(Contents(natural) == Contents(again)) << "the same seed gave another movie";
+  auto difference = [](const render::Image& a, const render::Image& b) {
+    double sum = 0;
+    for (std::size_t i = 0; i < a.rgb.size(); ++i) sum += std::abs(int(a.rgb[i]) - int(b.rgb[i]));
+    return sum / a.rgb.size();
+  };
+  const int middle = render::ProbeMovie(natural).video_frames / 2;
+  EXPECT_GT(difference(render::DecodeMovieFrame(natural, middle), render::DecodeMovieFrame(fixed, middle)), 0.3)
+      << "the head does not move with --head natural";
+  EXPECT_GT(difference(render::DecodeMovieFrame(natural, middle), render::DecodeMovieFrame(other, middle)), 0.05)
+      << "another seed gave the same head drift";
+}
+
+TEST_F(SayCliTest, LookOptionsAreCheckedAndDocumented) {
+  const fs::path dir = Dir() / "bad-look";
+  fs::create_directories(dir);
+  const std::string codex = " --codex " + Quote(EnglishCodex());
+  for (const std::string bad : {"--framing torso", "--blink maybe", "--gaze sometimes", "--aspect 21:9",
+                                "--aspect 16:9 --size 320x180"}) {
+    const auto run = RunViaface("say --face builtin \"Bob.\" " + bad + codex + " -o " + Quote(dir / "x.mp4"));
+    EXPECT_EQ(run.exit_code, 2) << bad << "\n" << run.output;
+    EXPECT_NE(run.output.find(bad.substr(0, bad.find(' '))), std::string::npos) << bad << "\n" << run.output;
+    EXPECT_FALSE(fs::exists(dir / "x.mp4"));
+  }
+  const auto help = RunViaface("say --help");
+  for (const char* text : {"--framing", "--blink", "--gaze", "--seed", "--aspect", "16:9", "auto (the most complete face"})
+    EXPECT_NE(help.output.find(text), std::string::npos) << text;
+}
+
 // One clear line, the exit code, and nothing left behind; an existing output survives.
 void ExpectRefused(const std::string& args, int exit_code, const std::string& expected, const fs::path& dir) {
   const fs::path movie = dir / "refused.mp4";
   std::ofstream(movie) << "precious";
-  const auto run = RunViaface("say " + args + " --size 160x120 --also wav,csv,textgrid,vpt -o " + Quote(movie));
+  const auto run = RunViaface("say --face builtin " + args + " --size 160x120 --also wav,csv,textgrid,vpt -o " + Quote(movie));
   EXPECT_EQ(run.exit_code, exit_code) << args << "\n" << run.output;
   EXPECT_EQ(Lines(run.output), 1) << args << "\n" << run.output;
   EXPECT_NE(run.output.find(expected), std::string::npos) << args << "\n" << run.output;
@@ -469,7 +524,7 @@ TEST_F(SayCliTest, AudioFromTheFaceIsRefusedClearlyWhenTheModelDoesNotFit) {
 TEST(SayDefaultCodexCliTest, TheBirchCanoeSentenceOnAFreshMachine) {
   const fs::path dir = viaface::testing::ScratchDir("say-default");
   const fs::path movie = dir / "say.mp4";
-  const auto run = RunViaface("say \"The birch canoe slid on the smooth planks.\" --head fixed "
+  const auto run = RunViaface("say --face builtin \"The birch canoe slid on the smooth planks.\" --head fixed "
                               "--also wav,csv,textgrid,vpt -o " + Quote(movie));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   // The codex say used (built by the run above, now found in the cache).

@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 #include <vector>
+
+#include "viaface/frontend/spoken_chunk.h"
 
 namespace viaface::synth {
 namespace {
@@ -141,6 +144,38 @@ TEST(VoiceHeadMotion, ChunkJoinsAreContinuous) {
   }
   EXPECT_LT(join_step, 0.15) << "a jump of " << join_step << " degrees at the join";
   EXPECT_LT(join_step, 2.0 * largest_step + 1e-3);
+}
+
+// The text-to-speech voice say uses: the head nods a few degrees with its F0 (the planted
+// relation, now on real intonation), the chin moves a few millimetres.
+TEST(VoiceHeadMotion, ASpokenSentenceNodsAFewDegrees) {
+  const frontend::SpokenChunk spoken =
+      frontend::SpeakChunk("The birch canoe slid on the smooth planks. Glue the sheet to the dark blue background.",
+                           frontend::Language::kEnglish);
+  ASSERT_TRUE(spoken.audio);
+  const int frames = Frames(*spoken.audio);
+  VoiceHeadMotion head(Options());
+  const auto poses = head.Next(*spoken.audio, frames);
+  const VoiceFeatures features = AnalyseVoice(*spoken.audio, frames, Options());
+  double pitch_peak = 0, roll_peak = 0, yaw_peak = 0, chin_mm = 0;
+  std::vector<double> f0, pitch;
+  for (int f = 0; f < frames; ++f) {
+    const HeadAngles& a = head.angles()[f];
+    pitch_peak = std::max(pitch_peak, std::abs(a.pitch_deg));
+    roll_peak = std::max(roll_peak, std::abs(a.roll_deg));
+    yaw_peak = std::max(yaw_peak, std::abs(a.yaw_deg));
+    const Eigen::Vector3f chin(0, -100, 60);
+    chin_mm = std::max(chin_mm, double(((poses[f] * chin.homogeneous()).head<3>() - chin).norm()));
+    if (features.f0_hz[f] > 0) f0.push_back(std::log(features.f0_hz[f])), pitch.push_back(a.pitch_deg);
+  }
+  std::printf("flite sentence, %d frames: peak pitch %.2f deg, roll %.2f deg, yaw %.2f deg, chin moves up to %.1f mm; "
+              "r(pitch, log F0) over %zu voiced frames = %.2f\n",
+              frames, pitch_peak, roll_peak, yaw_peak, chin_mm, f0.size(), Correlation(f0, pitch));
+  EXPECT_GT(pitch_peak, 0.7);
+  EXPECT_LT(pitch_peak, 3.5);
+  EXPECT_LT(yaw_peak, 1.0 + 1e-9);
+  EXPECT_LT(chin_mm, 10.0);
+  EXPECT_GT(Correlation(f0, pitch), 0.5);
 }
 
 // A nod turns about the top of the spine: the chin moves a few millimetres, not more.
