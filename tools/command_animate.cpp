@@ -146,13 +146,13 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::string face = args.face;
     if (!args.face_given && stream.header.basis == codex::ChannelBasis::kFaceCoefficients)
       face = stream.header.model_name;
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, {.assets_dir = args.assets}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, CatalogOptions(args.assets)));
     prepared = synth::FaceDriveFromViaPoints(stream, *loaded, options.fps, args.viapoints);
   } else {
     corpus::MarkerFileOptions read;
     read.head_markers = args.head_markers;
     track = corpus::ReadMarkerFile(args.markers, read);
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
     prepared = synth::PrepareFaceDrive(*track, *loaded, options, args.markers);
   }
   const face::FaceModel& model = *loaded;

@@ -77,7 +77,7 @@ void RunSheet(const SheetArgs& args, const GlobalOptions& global) {
   options.framing = synth::ParseFraming(args.framing);
   options.cell.background = ParseColour(args.background);
   options.cell.samples = args.samples;
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
   const synth::FaceSheet sheet = synth::MakeFaceSheet(model, options);
   render::WritePng(args.output, sheet.image);
   for (std::size_t k = 0; k < sheet.cells.size(); ++k) {

@@ -153,7 +153,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   synth::SayOptions options = MakeOptions(args, language);
   options.also = also;
 
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {.assets_dir = args.assets}));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, language, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;

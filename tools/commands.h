@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "viaface/face/face_catalog.h"
 #include "viaface/synth/eye_motion.h"
 #include "viaface/synth/framing.h"
 
@@ -35,6 +36,12 @@ void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // com
 
 /// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
 Eigen::Vector3f ParseColour(const std::string& text);
+/// The face catalogue's options with --assets DIR (empty: $VIAFACE_ASSETS, then the user data dir).
+inline face::FaceCatalogOptions CatalogOptions(const std::string& assets_dir) {
+  face::FaceCatalogOptions options;
+  options.assets_dir = assets_dir;
+  return options;
+}
 /// Parses "640x480"; throws UsageError.
 void ParseSize(const std::string& text, int& width, int& height);
 /// --size, else --aspect (16:9 → 1280x720, 4:3 → 640x480), else 640x480; both given, or an

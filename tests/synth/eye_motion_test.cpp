@@ -8,6 +8,7 @@
 #include "small_corpus.h"
 #include "viaface/render/camera.h"
 #include "viaface/synth/animate.h"
+#include "viaface/synth/face_sheet.h"
 
 namespace viaface::synth {
 namespace {
@@ -190,6 +191,41 @@ TEST(FaceFrameRenderer, ABlinkClosesTheEyesAndLeavesTheMouthAndMarkersAlone) {
   // Half a second later the eyes are open again: the same image as without blinks.
   const render::Image c = blinking.Render(markers, Eigen::Matrix4f::Identity(), shut + 0.5);
   EXPECT_EQ(c.rgb, b.rgb);
+}
+
+// The contact sheet's last cell is the relaxed face with the lids shut when the face has a blink
+// shape: it differs from the relaxed cell around the eyes only.
+TEST(MakeFaceSheet, TheBlinkCellShutsTheLidsOfAFaceWithABlinkShape) {
+  FaceSheetOptions options;
+  options.cell.width = 160;
+  options.cell.height = 120;
+  options.cell.samples = 1;
+  const FaceSheet sheet = MakeFaceSheet(BlinkingFace(), options);
+  ASSERT_TRUE(sheet.blink_closed);
+  ASSERT_EQ(sheet.cells.size(), 9u);
+  EXPECT_EQ(sheet.cells[6], "relaxed");
+  EXPECT_EQ(sheet.cells[8], "blink");
+  EXPECT_EQ(sheet.image.width, 480);
+  EXPECT_EQ(sheet.image.height, 360);
+  render::Image relaxed, blink;
+  for (const auto& [image, cell] : {std::pair{&relaxed, 6}, std::pair{&blink, 8}}) {
+    image->width = 160, image->height = 120;
+    for (int y = 0; y < 120; ++y)
+      for (int x = 0; x < 160; ++x) {
+        const auto* p = sheet.image.Pixel((cell % 3) * 160 + x, (cell / 3) * 120 + y);
+        image->rgb.insert(image->rgb.end(), p, p + 3);
+      }
+  }
+  FaceFrameOptions frame;
+  frame.render = options.cell;
+  FaceFrameRenderer faces(BlinkingFace(), frame);
+  auto box_around = [&](const Eigen::Vector3d& p, float half_w, float half_h) {
+    const Eigen::Vector3f c = render::ProjectToPixel(faces.framed().camera, p.cast<float>(), 160, 120);
+    return Eigen::AlignedBox2f(Eigen::Vector2f(c.x() - half_w, c.y() - half_h), Eigen::Vector2f(c.x() + half_w, c.y() + half_h));
+  };
+  const FaceLandmarks& l = faces.landmarks();
+  EXPECT_GT(MeanDifference(relaxed, blink, box_around(l.eyes, 20, 6)), 0.01);
+  EXPECT_EQ(MeanDifference(relaxed, blink, box_around(0.5 * (l.lip_left + l.lip_right), 12, 8)), 0.0);
 }
 
 }  // namespace

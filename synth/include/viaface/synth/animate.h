@@ -21,7 +21,8 @@
 
 namespace viaface::synth {
 
-/// What happens to the measured rigid head motion at render time.
+/// What happens to the rigid head motion at render time: animate's measured motion, say's motion
+/// driven by the voice (voice_head_motion.h).
 struct HeadMode {
   enum class Kind { kNatural, kFixed, kScaled } kind = Kind::kNatural;
   double scale = 1.0;  // kScaled: rotation angle and translation multiplied by this

@@ -99,6 +99,11 @@ struct SaySummary {
 /// A chunk is spoken (the front end, and flite or espeak-ng for tts) on a second thread while
 /// the chunk before it is rendered.
 ///
+/// Looks: the camera framed as options.framing says (FrameFace); the head moved by each chunk's
+/// voice (VoiceHeadMotion: the movie's audio, or with --audio none a text-to-speech waveform made
+/// for the head alone, so a silent movie's phone timing is tts's), continuous across chunks;
+/// blinks and gaze from the seeded EyeMotion on the movie's clock.
+///
 /// The whole text goes through the front end (phones only, no waveform) before anything is
 /// rendered, so bad input fails at once and the progress total is known; chunks of punctuation
 /// only are dropped (noted). Then chunk by chunk: speech, unit selection, bilabial closures
