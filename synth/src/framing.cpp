@@ -67,6 +67,12 @@ FaceLandmarks FindFaceLandmarks(const face::FaceModel& model) {
     if (StartsWith(bindings[i].name, "CHIN") && (chin < 0 || marker(i).y() < marker(chin).y())) chin = i;
   }
   l.chin = marker(chin >= 0 ? chin : lowest);
+  l.open_chin = l.chin;
+  for (int k = 0; k < model.posture_count(); ++k) {
+    const Eigen::VectorXd posed = model.MarkersOfShape(model.ShapeFromCoefficients(model.posture_coefficients().col(k)));
+    const Eigen::Vector3d p = posed.segment<3>(3 * (chin >= 0 ? chin : lowest));
+    if (p.y() < l.open_chin.y()) l.open_chin = p;
+  }
 
   // Lips: the lip markers furthest apart in x (the mouth corners on every canonical face).
   int left = -1, right = -1;
@@ -143,6 +149,16 @@ FaceLandmarks FindFaceLandmarks(const face::FaceModel& model) {
   }
   if (l.half_width <= 0) l.half_width = std::max(1.0, 0.5 * std::abs(l.lip_left.x() - l.lip_right.x()));
 
+  // The bottom of the chin, below the chin marker on the front of the chin.
+  const Eigen::Vector3d chin_marker = l.chin;
+  for (Eigen::Index v = 0; v < positions.cols(); ++v) {
+    if (v >= static_cast<Eigen::Index>(skin.size()) || !skin[v] || !positions.col(v).allFinite()) continue;
+    const Eigen::Vector3d p = positions.col(v).cast<double>();
+    if (std::abs(p.x() - l.centre_x) < 20.0 && p.z() > chin_marker.z() - 15.0 && p.y() < l.chin.y() &&
+        p.y() > chin_marker.y() - 40.0)
+      l.chin = p;
+  }
+
   // Head motion turns about the top of the spine (the atlanto-occipital joint, level with the
   // mouth and behind the jaw): 30 mm behind the temples, or a third of the depth from the back.
   const double back_z = temple_count > 0 ? temples.z() / temple_count - 30.0
@@ -167,12 +183,13 @@ FramedCamera FrameFace(const FaceLandmarks& l, Framing framing, const render::Re
   // Two points placed at NDC heights a (top) and b (bottom) of a camera at (cx, cy, ze) looking
   // down −z: ndc(p) = (p.y − cy) / ((ze − p.z) t).
   Eigen::Vector3d top = l.crown, bottom = l.chin;
-  double a = kHeadFill, b = -kHeadFill;
+  double a = 1.0 - 2.0 * kHeadHeadroom, b = a - 2.0 * kHeadFill;
   if (framing == Framing::kShoulders) {
     a = 1.0 - 2.0 * kShouldersHeadroom;
     b = a - 2.0 * kShouldersFill;
   } else if (framing == Framing::kMouth) {
     top = l.nose_tip;
+    bottom = l.open_chin;
     a = kMouthFill;
     b = -kMouthFill;
   }

@@ -54,7 +54,8 @@ TEST(FindFaceLandmarks, CrownAboveTheEyesAboveTheNoseAboveTheLipsAboveTheChin) {
 }
 
 // The framing of audiovisual speech recordings at 4:3 and 16:9: crown to chin about 85 % of the
-// height, both inside, centred, with a level camera on the face's midline.
+// height, both inside (5 % above the crown, 10 % below the chin for the jaw), with a level camera
+// on the face's midline.
 TEST(FrameFace, HeadFillsMostOfTheHeightAtFourThirdsAndSixteenNinths) {
   const FaceLandmarks l = FindFaceLandmarks(Model());
   for (const auto& [w, h] : {std::pair{640, 480}, std::pair{1280, 720}, std::pair{320, 240}}) {
@@ -65,7 +66,8 @@ TEST(FrameFace, HeadFillsMostOfTheHeightAtFourThirdsAndSixteenNinths) {
     EXPECT_NEAR(extent, kHeadFill, 0.01) << w << "x" << h;
     EXPECT_GT(crown.y(), 0) << w << "x" << h;
     EXPECT_LT(chin.y(), h) << w << "x" << h;
-    EXPECT_NEAR(crown.y(), h - chin.y(), 0.01 * h) << "not centred vertically";
+    EXPECT_NEAR(crown.y() / h, kHeadHeadroom, 0.01) << w << "x" << h;
+    EXPECT_NEAR(chin.y() / h, kHeadHeadroom + kHeadFill, 0.01) << w << "x" << h;
     EXPECT_NEAR(Pixel(framed, l.nose_tip).x(), w / 2.0, 0.01 * w) << "not centred on the face";
     // Level: the camera's up is world up, its eye on the face's midline.
     EXPECT_NEAR(framed.camera.view(1, 1), 1.0f, 1e-5f);
@@ -77,6 +79,21 @@ TEST(FrameFace, HeadFillsMostOfTheHeightAtFourThirdsAndSixteenNinths) {
     EXPECT_GT(framed.camera.far_plane, framed.camera.eye.z() - l.z_min);
     EXPECT_GT(distance, 0);
   }
+}
+
+// Speech opens the jaw below the mean face's chin: every posture's chin stays in the frame.
+TEST(FrameFace, TheOpenJawStaysInTheFrame) {
+  const FaceLandmarks l = FindFaceLandmarks(Model());
+  const FramedCamera framed = FrameFace(l, Framing::kHead, Size(640, 480));
+  double lowest_px = 0;
+  for (int k = 0; k < Model().posture_count(); ++k) {
+    const Eigen::Matrix3Xf p = Model().RenderPositions(Model().ShapeFromCoefficients(Model().posture_coefficients().col(k)));
+    for (Eigen::Index v = 0; v < Model().vertex_count(); ++v)
+      if (std::abs(p(0, v) - l.centre_x) < 20 && p(2, v) > l.chin.z() - 15 && p(1, v) < l.chin.y() + 30 && p(1, v) > l.chin.y() - 60)
+        lowest_px = std::max(lowest_px, double(Pixel(framed, p.col(v).cast<double>()).y()));
+  }
+  EXPECT_GT(lowest_px, Pixel(framed, l.chin).y() + 5) << "no posture lowers the chin";
+  EXPECT_LT(lowest_px, 480.0) << "the open jaw leaves the frame";
 }
 
 TEST(FrameFace, ShouldersShowTheHeadAtAboutHalfTheHeightWithTheNeckBelow) {
@@ -99,10 +116,23 @@ TEST(FrameFace, MouthPutsTheLipsAcrossAtLeastFortyPercentOfTheWidth) {
     const FramedCamera head = FrameFace(l, Framing::kHead, Size(w, h));
     EXPECT_GT(LipSpanPixels(framed), 2.5 * LipSpanPixels(head)) << "mouth framing is not closer";
   }
-  // 4:3 has room for the nose tip and the chin as well.
+  // At 4:3 the lips of every posture, wide open too, and the front of the chin at rest are in the
+  // frame.
   const FramedCamera framed = FrameFace(l, Framing::kMouth, Size(640, 480));
-  EXPECT_GT(Pixel(framed, l.nose_tip).y(), 0);
-  EXPECT_LT(Pixel(framed, l.chin).y(), 480);
+  for (int k = 0; k < Model().posture_count(); ++k) {
+    const Eigen::VectorXd markers = Model().MarkersOfShape(Model().ShapeFromCoefficients(Model().posture_coefficients().col(k)));
+    for (std::size_t m = 0; m < Model().markers().size(); ++m) {
+      const auto& name = Model().markers()[m].name;
+      if (name.rfind("LIP_", 0) != 0 && name.rfind("MOUTH_CORNER", 0) != 0 &&
+          !(name == "CHIN" && Model().posture_names()[k] == "relaxed"))
+        continue;
+      const Eigen::Vector3f p = Pixel(framed, markers.segment<3>(3 * m));
+      EXPECT_GT(p.x(), 0) << name << " of " << Model().posture_names()[k];
+      EXPECT_LT(p.x(), 640) << name << " of " << Model().posture_names()[k];
+      EXPECT_GT(p.y(), 0) << name << " of " << Model().posture_names()[k];
+      EXPECT_LT(p.y(), 480) << name << " of " << Model().posture_names()[k];
+    }
+  }
 }
 
 TEST(FrameFace, ATallFrameIsFilledByTheFaceWidth) {

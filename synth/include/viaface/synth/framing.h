@@ -15,17 +15,19 @@
 
 namespace viaface::synth {
 
-/// head: crown to chin fills kHeadFill (85 %) of the frame height, centred. shoulders: the head
-/// fills kShouldersFill (55 %) with kShouldersHeadroom (10 %) of the height above the crown, so
-/// the neck and what the mesh has of the shoulders show below. mouth: nose tip to chin fill
-/// kMouthFill of the height, centred, and the lip corners at least kMouthLipWidth of the width
-/// (the camera comes closer when a wide frame would leave them smaller; nose and chin may then
-/// be cut). The camera looks horizontally (pitch 0) at the face's horizontal centre; the frame
+/// head: crown to chin fills kHeadFill (85 %) of the frame height, kHeadHeadroom (5 %) of it
+/// above the crown, so 10 % below the chin: room for the jaw, whose opening lowers the chin by
+/// 16–22 mm (7–9 % of the head) in the open posture of builtin, ict and makehuman. shoulders:
+/// the head fills kShouldersFill (55 %) with kShouldersHeadroom (10 %) above the crown, so the
+/// neck and what the mesh has of the shoulders show below. mouth: the nose tip to the chin of the
+/// open jaw fill kMouthFill of the height, centred, and the lip corners at least kMouthLipWidth
+/// of the width (the camera comes closer when the frame would leave them smaller, as at 4:3 and
+/// wider: the nose tip and the open chin are then cut by a few millimetres). The camera looks horizontally (pitch 0) at the face's horizontal centre; the frame
 /// is height-driven unless the face is too wide for it (then kWidthFill of the width).
 enum class Framing { kHead, kShoulders, kMouth };
-inline constexpr double kHeadFill = 0.85;
+inline constexpr double kHeadFill = 0.85, kHeadHeadroom = 0.05;
 inline constexpr double kShouldersFill = 0.55, kShouldersHeadroom = 0.10;
-inline constexpr double kMouthFill = 0.9, kMouthLipWidth = 0.42;
+inline constexpr double kMouthFill = 0.95, kMouthLipWidth = 0.42;
 inline constexpr double kWidthFill = 0.95;
 
 /// "head" | "shoulders" | "mouth"; UsageError (naming --framing) otherwise.
@@ -35,7 +37,11 @@ std::string_view ToString(Framing framing);
 /// The points of a face that framing uses, in the model's frame (mm), of its mean shape.
 struct FaceLandmarks {
   Eigen::Vector3d crown;        // the highest skin vertex (parts of material "skin"; all drawn ones if none)
-  Eigen::Vector3d chin;         // the lowest chin marker (CHIN*; else the lowest face marker)
+  /// The bottom of the chin (menton): the lowest skin vertex within 20 mm of the midline, at most
+  /// 15 mm behind and 40 mm below the lowest chin marker (CHIN*; else the lowest face marker),
+  /// which sits on the front of the chin 8–19 mm higher on builtin, ict and makehuman.
+  Eigen::Vector3d chin;
+  Eigen::Vector3d open_chin;    // the lowest chin marker over the key postures (the jaw open)
   Eigen::Vector3d nose_tip;     // the most forward skin vertex near the midline between the lips and the forehead
   Eigen::Vector3d lip_left, lip_right;  // the lip markers (LIP_*, MOUTH_CORNER_*) furthest apart in x
   double centre_x = 0;          // horizontal centre of the face (mean x of the face markers)
