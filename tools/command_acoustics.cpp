@@ -381,7 +381,7 @@ void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global) {
       "  --markers UL,LL,LI --split time --holdout 0.5");
   t->add_option("corpus", train->corpus, "Corpus folder (corpus.json, markers, audio)")->required();
   t->add_option("-o,--output", train->output, "The .acm file to write")->required();
-  t->add_option("--face", train->face, "Face model (builtin, ict, makehuman, auto, M.vfm) or none")->capture_default_str();
+  t->add_option("--face", train->face, "Face model (builtin, person, ict, makehuman, auto, M.vfm) or none")->capture_default_str();
   t->add_option("--basis", train->basis, "Inputs: markers (x, y, z per face marker) or coefficients (the face model's)")
       ->capture_default_str();
   t->add_option("--markers", train->markers, "Only these face markers, comma-separated (e.g. UL,LL,LI)");

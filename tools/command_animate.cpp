@@ -45,6 +45,11 @@ bool ParseOnOff(const std::string& option, const std::string& value) {
 
 }  // namespace
 
+void AddPersonOptions(CLI::App& command, std::string& skin, std::string& hair) {
+  command.add_option("--skin", skin, "Skin of the person face: light-female (default), light-male or dark-male");
+  command.add_option("--hair", hair, "Hair of the person face: short02 (default) or none");
+}
+
 void AddLookOptions(CLI::App& command, LookArgs& args) {
   command
       .add_option("--framing", args.framing,
@@ -93,7 +98,7 @@ namespace animate_command {
 
 struct AnimateArgs {
   std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output, view = "0,0";
-  std::string background = "#7a808a", assets;
+  std::string background = "#7a808a", assets, skin, hair;
   std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
@@ -146,13 +151,13 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     std::string face = args.face;
     if (!args.face_given && stream.header.basis == codex::ChannelBasis::kFaceCoefficients)
       face = stream.header.model_name;
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, CatalogOptions(args.assets)));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(face, CatalogOptions(args.assets, args.skin, args.hair)));
     prepared = synth::FaceDriveFromViaPoints(stream, *loaded, options.fps, args.viapoints);
   } else {
     corpus::MarkerFileOptions read;
     read.head_markers = args.head_markers;
     track = corpus::ReadMarkerFile(args.markers, read);
-    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
+    loaded = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets, args.skin, args.hair)));
     prepared = synth::PrepareFaceDrive(*track, *loaded, options, args.markers);
   }
   const face::FaceModel& model = *loaded;
@@ -242,7 +247,7 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                   "voicing and F0; without them, voiced where the predicted loudness is high");
   cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");
   auto* face = cmd->add_option("--face", args->face,
-                               "Face: auto, builtin, ict, makehuman, or a .vfm model file (with --viapoints and a "
+                               "Face: auto, builtin, person, ict, makehuman, or a .vfm model file (with --viapoints and a "
                                "coefficient stream: the stream's own face by default)")
                    ->capture_default_str();
   cmd->add_option("--assets", args->assets,
@@ -257,6 +262,7 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--size", args->size, "Frame size WxH (default 640x480, or the --aspect's)");
   cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
   AddLookOptions(*cmd, args->look);
+  AddPersonOptions(*cmd, args->skin, args->hair);
   cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees (turns the camera about the framed face)")
       ->capture_default_str();
   cmd->add_option("--background", args->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();

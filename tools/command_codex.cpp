@@ -223,7 +223,7 @@ void AddCodexCommands(CLI::App& app, const GlobalOptions& global) {
   b->add_option("--basis", build->basis, "Channels: coefficients (the face model's) or markers (x, y, z per face marker)")
       ->capture_default_str();
   b->add_option("--face", build->face,
-                "Face model: builtin, ict, makehuman, auto, a .vfm file, or none (markers basis only)")
+                "Face model: builtin, person, ict, makehuman, auto, a .vfm file, or none (markers basis only)")
       ->capture_default_str();
   b->add_option("--error", build->error_mm, "Via-point error bound: worst face marker's RMS (mm)")
       ->capture_default_str()

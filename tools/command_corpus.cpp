@@ -431,7 +431,7 @@ void AddCorpusCommands(CLI::App& app, const GlobalOptions& global) {
       "A simulated recording session: speech from flite (English) or espeak-ng (Japanese), marker motion\n"
       "from a gestural model, head motion, noise and dropouts; written as C3D, CSV, WAV, TextGrid + corpus.json.\n"
       "Example: viaface corpus simulate --face builtin --script data/corpus/script_en.txt --out sim-en/ --seed 7");
-  s->add_option("--face", simulate->face, "Face: builtin, ict, makehuman, auto, or a .vfm file")->capture_default_str();
+  s->add_option("--face", simulate->face, "Face: builtin, person, ict, makehuman, auto, or a .vfm file")->capture_default_str();
   s->add_option("--script", simulate->script, "Script: one sentence per line")->required();
   s->add_option("--out", simulate->out, "Corpus folder to write")->required();
   s->add_option("--language", simulate->language, "en or ja (default: from the script's name, else en)");

@@ -70,7 +70,7 @@ void AddDemoCommand(CLI::App& app, const GlobalOptions& global) {
                                  "Example: viaface demo -o demo.mp4\n"
                                  "         viaface demo --text \"Good morning\" --face builtin -o morning.mp4");
   cmd->add_option("--text", args->text, "English text to speak")->capture_default_str();
-  cmd->add_option("--face", args->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->capture_default_str();
+  cmd->add_option("--face", args->face, "Face: auto, builtin, person, ict, makehuman, or a .vfm file")->capture_default_str();
   cmd->add_option("--rate", args->rate, "Speaking-rate factor")->capture_default_str()->check(CLI::Range(0.25, 4.0));
   cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
   cmd->add_option("-o,--output", args->output, "Movie to write (.mp4 or .mkv)")->capture_default_str();

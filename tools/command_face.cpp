@@ -67,7 +67,7 @@ void RunPose(const PoseArgs& args, const GlobalOptions& global) {
 }
 
 struct SheetArgs {
-  std::string face, output, size = "320x240", framing = "head", background = "#7a808a", assets;
+  std::string face, output, size = "320x240", framing = "head", background = "#7a808a", assets, skin, hair;
   int samples = 4;
 };
 
@@ -77,7 +77,7 @@ void RunSheet(const SheetArgs& args, const GlobalOptions& global) {
   options.framing = synth::ParseFraming(args.framing);
   options.cell.background = ParseColour(args.background);
   options.cell.samples = args.samples;
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets, args.skin, args.hair)));
   const synth::FaceSheet sheet = synth::MakeFaceSheet(model, options);
   render::WritePng(args.output, sheet.image);
   for (std::size_t k = 0; k < sheet.cells.size(); ++k) {
@@ -125,7 +125,7 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
   auto* i = face->add_subcommand("info",
                                  "Print a face model's components, variance explained and markers.\n"
                                  "Example: viaface face info builtin    (or a .vfm file)");
-  i->add_option("MODEL", *info_model, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
+  i->add_option("MODEL", *info_model, "Face: auto, builtin, person, ict, makehuman, or a .vfm file")->required();
   i->callback([info_model] {
     const auto model = face::FaceModel::Load(face::ResolveFaceModel(*info_model, {}));
     std::fputs(face::DescribeFaceModel(model).c_str(), stdout);
@@ -136,7 +136,7 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
       "pose",
       "Write a marker track (CSV) of the face moving through its postures: fixtures and demos.\n"
       "Example: viaface face pose --face builtin --sequence relaxed:0.3,a:0.4,open:0.5 --head-sway 2 -o poses.csv");
-  p->add_option("--face", pose->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->capture_default_str();
+  p->add_option("--face", pose->face, "Face: auto, builtin, person, ict, makehuman, or a .vfm file")->capture_default_str();
   p->add_option("--sequence", pose->sequence, "POSTURE:SECONDS,... (postures: a i u e o open relaxed clenched)")
       ->capture_default_str();
   p->add_option("--rate", pose->options.rate_hz, "Sampling rate (Hz)")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
@@ -163,9 +163,10 @@ void AddFaceCommands(CLI::App& app, const GlobalOptions& global) {
       "blink in the last cell; the cell order is printed on stdout.\n"
       "Example: viaface face sheet builtin -o builtin-sheet.png\n"
       "         viaface face sheet makehuman --framing mouth --size 480x360 -o makehuman-mouths.png");
-  s->add_option("FACE", sheet->face, "Face: auto, builtin, ict, makehuman, or a .vfm file")->required();
+  s->add_option("FACE", sheet->face, "Face: auto, builtin, person, ict, makehuman, or a .vfm file")->required();
   s->add_option("-o,--output", sheet->output, "PNG to write (atomically)")->required();
   s->add_option("--assets", sheet->assets, "Third-party data folder (default: $VIAFACE_ASSETS, then the user data dir)");
+  AddPersonOptions(*s, sheet->skin, sheet->hair);
   s->add_option("--size", sheet->size, "Size of one cell WxH")->capture_default_str();
   s->add_option("--framing", sheet->framing, "Camera: head, shoulders or mouth (as for say)")->capture_default_str();
   s->add_option("--background", sheet->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();

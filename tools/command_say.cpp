@@ -35,7 +35,7 @@ namespace say_command {
 
 struct SayArgs {
   std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "auto", codex;
-  std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default", assets;
+  std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default", assets, skin, hair;
   std::vector<std::string> also;
   double rate = 1.0, fps = 60.0;
   int crf = 20, chunk_words = 40;
@@ -153,7 +153,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   synth::SayOptions options = MakeOptions(args, language);
   options.also = also;
 
-  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets)));
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets, args.skin, args.hair)));
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, language, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;
@@ -360,7 +360,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--lang", args->lang, "en, ja, or auto (kana or romaji that is not English → ja)")->capture_default_str();
   cmd->add_option("--rate", args->rate, "Speaking-rate factor (> 1 faster)")->capture_default_str()->check(CLI::Range(0.25, 4.0));
   cmd->add_option("--face", args->face,
-                  "Face: auto (the most complete face installed: ict, else makehuman, else builtin), builtin, ict, "
+                  "Face: auto (the most complete face installed: person, else ict, else makehuman, else builtin), builtin, person, ict, "
                   "makehuman, or a .vfm model file")
       ->capture_default_str();
   cmd->add_option("--assets", args->assets,
@@ -377,6 +377,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--size", args->size, "Frame size WxH (default 640x480, or the --aspect's)");
   cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
   AddLookOptions(*cmd, args->look);
+  AddPersonOptions(*cmd, args->skin, args->hair);
   cmd->add_option("--also", args->also,
                   "Side files beside the movie (OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt): wav (the speech, 16-bit), "
                   "csv (face markers, mm, head fixed), textgrid (phones and words), vpt (the via points)")

@@ -51,7 +51,7 @@ struct TrackArgs {
 
 void AddTrackOptions(CLI::App* cmd, TrackArgs& args) {
   cmd->add_option("--face", args.face,
-                  "Face model: auto, builtin, ict, makehuman, a .vfm file, or none. The coefficient basis needs "
+                  "Face model: auto, builtin, person, ict, makehuman, a .vfm file, or none. The coefficient basis needs "
                   "one; the marker basis uses it (head registration, marker order) when the track has its markers")
       ->capture_default_str();
   cmd->add_option("--head-markers", args.head_markers, "Names of head markers (if the file does not say)")

@@ -37,11 +37,17 @@ void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // com
 /// Parses "#RRGGBB" (sRGB) into linear RGB; throws UsageError.
 Eigen::Vector3f ParseColour(const std::string& text);
 /// The face catalogue's options with --assets DIR (empty: $VIAFACE_ASSETS, then the user data dir).
-inline face::FaceCatalogOptions CatalogOptions(const std::string& assets_dir) {
+/// skin and hair choose the person face's look (empty: its defaults).
+inline face::FaceCatalogOptions CatalogOptions(const std::string& assets_dir, const std::string& skin = "",
+                                               const std::string& hair = "") {
   face::FaceCatalogOptions options;
   options.assets_dir = assets_dir;
+  options.skin = skin;
+  options.hair = hair;
   return options;
 }
+/// --skin and --hair (the person face's skin texture and hair), for say, animate and face sheet.
+void AddPersonOptions(CLI::App& command, std::string& skin, std::string& hair);
 /// Parses "640x480"; throws UsageError.
 void ParseSize(const std::string& text, int& width, int& height);
 /// --size, else --aspect (16:9 → 1280x720, 4:3 → 640x480), else 640x480; both given, or an

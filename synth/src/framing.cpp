@@ -116,6 +116,7 @@ FaceLandmarks FindFaceLandmarks(const face::FaceModel& model) {
   l.z_min = std::numeric_limits<double>::infinity();
   l.z_max = -l.z_min;
   l.crown = l.chin;
+  l.top = l.chin;
   for (Eigen::Index v = 0; v < positions.cols(); ++v) {
     if (v >= static_cast<Eigen::Index>(drawn.size()) || !drawn[v] || !positions.col(v).allFinite()) continue;
     const Eigen::Vector3d p = positions.col(v).cast<double>();
@@ -123,6 +124,7 @@ FaceLandmarks FindFaceLandmarks(const face::FaceModel& model) {
     l.z_min = std::min(l.z_min, p.z());
     l.z_max = std::max(l.z_max, p.z());
     if (skin[v] && p.y() > l.crown.y()) l.crown = p;
+    if (p.y() > l.top.y()) l.top = p;
   }
   if (!any) throw InputError(model.name(), "framing", "the face has no drawn vertex");
   if (!std::isfinite(forehead_y)) forehead_y = l.chin.y() + 0.75 * (l.crown.y() - l.chin.y());
@@ -184,7 +186,14 @@ FramedCamera FrameFace(const FaceLandmarks& l, Framing framing, const render::Re
   // down −z: ndc(p) = (p.y − cy) / ((ze − p.z) t).
   Eigen::Vector3d top = l.crown, bottom = l.chin;
   double a = 1.0 - 2.0 * kHeadHeadroom, b = a - 2.0 * kHeadFill;
-  if (framing == Framing::kShoulders) {
+  // Hair more than 1 % of the head's height above the crown: frame the hair's top instead.
+  const bool hair = l.top.y() - l.crown.y() > 0.01 * (l.crown.y() - l.chin.y());
+  if (framing == Framing::kHead && hair) {
+    top = l.top;
+    a = 1.0 - 2.0 * kHairHeadroom;
+    b = a - 2.0 * kHairFill;
+  } else if (framing == Framing::kShoulders) {
+    if (hair) top = l.top;
     a = 1.0 - 2.0 * kShouldersHeadroom;
     b = a - 2.0 * kShouldersFill;
   } else if (framing == Framing::kMouth) {

@@ -154,18 +154,37 @@ void MaybeSave(const Still& s, const std::string& name) {
   if (dir != nullptr && *dir != '\0') render::WritePng(fs::path(dir) / (name + ".png"), s.image);
 }
 
-TEST(PersonFaceDataTest, HasExactlyTheMakehumanModelVerticesMarkersAndEstimator) {
+TEST(PersonFaceDataTest, HasTheMakehumanMarkersAndEstimatorAndABodyThatBarelyMoves) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const FaceModel& person = Face(assets, "person");
   const FaceModel& makehuman = Face(assets, "makehuman");
-  ASSERT_EQ(person.vertex_count(), makehuman.vertex_count());
+  // The person keeps more of the body (down to y = 400 mm instead of 600), which the TalkingHead
+  // targets move by a fraction of a millimetre: the marker side of the model is the makehuman
+  // face's to within 1e-4 mm, its estimator to 0.1 % of its largest gain.
+  ASSERT_GT(person.vertex_count(), makehuman.vertex_count());
   EXPECT_EQ(person.posture_names(), makehuman.posture_names());
-  EXPECT_LT((person.mean() - makehuman.mean()).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((person.components() - makehuman.components()).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((person.marker_basis() - makehuman.marker_basis()).cwiseAbs().maxCoeff(), 1e-9);
-  EXPECT_LT((person.estimator() - makehuman.estimator()).cwiseAbs().maxCoeff(), 1e-9);
+  ASSERT_EQ(person.component_count(), makehuman.component_count());
   ASSERT_EQ(person.markers().size(), makehuman.markers().size());
-  for (std::size_t i = 0; i < person.markers().size(); ++i) EXPECT_EQ(person.markers()[i].vertices, makehuman.markers()[i].vertices);
+  EXPECT_LT((person.MarkersOfShape(person.mean()) - makehuman.MarkersOfShape(makehuman.mean())).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((person.face_marker_mean() - makehuman.face_marker_mean()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((person.marker_basis() - makehuman.marker_basis()).cwiseAbs().maxCoeff(), 1e-4);
+  EXPECT_LT((person.estimator() - makehuman.estimator()).cwiseAbs().maxCoeff(),
+            1e-3 * makehuman.estimator().cwiseAbs().maxCoeff());
+  // Each posture's face markers agree to 0.01 mm.
+  for (int k = 0; k < person.posture_count(); ++k) {
+    const Eigen::VectorXd p = person.FaceMarkersOfShape(person.ShapeFromCoefficients(person.posture_coefficients().col(k)));
+    const Eigen::VectorXd m =
+        makehuman.FaceMarkersOfShape(makehuman.ShapeFromCoefficients(makehuman.posture_coefficients().col(k)));
+    EXPECT_LT((p - m).cwiseAbs().maxCoeff(), 0.01) << person.posture_names()[k];
+  }
+  // Below the makehuman cut (the shoulders and chest) no posture moves a vertex by 0.5 mm.
+  double most = 0;
+  for (int k = 0; k < person.posture_count(); ++k) {
+    const Eigen::VectorXd moved = person.ShapeFromCoefficients(person.posture_coefficients().col(k)) - person.mean();
+    for (int v = 0; v < person.vertex_count(); ++v)
+      if (person.mean()[3 * v + 1] < 580.0) most = std::max(most, moved.segment<3>(3 * v).norm());
+  }
+  EXPECT_LT(most, 0.5);
 }
 
 TEST(PersonFaceDataTest, EveryVertexHasAUvAndSeamAndProxyRowsRideOnModelVertices) {

@@ -26,6 +26,10 @@ namespace viaface::synth {
 /// is height-driven unless the face is too wide for it (then kWidthFill of the width).
 enum class Framing { kHead, kShoulders, kMouth };
 inline constexpr double kHeadFill = 0.85, kHeadHeadroom = 0.05;
+/// head framing of a face with hair above the crown: hair top to chin fills kHairFill with
+/// kHairHeadroom above it (8 % below the chin); crown to chin still ≥ 80 % for hair up to 12 % of
+/// the head's height.
+inline constexpr double kHairFill = 0.90, kHairHeadroom = 0.02;
 inline constexpr double kShouldersFill = 0.55, kShouldersHeadroom = 0.10;
 inline constexpr double kMouthFill = 0.95, kMouthLipWidth = 0.42;
 inline constexpr double kWidthFill = 0.95;
@@ -37,6 +41,7 @@ std::string_view ToString(Framing framing);
 /// The points of a face that framing uses, in the model's frame (mm), of its mean shape.
 struct FaceLandmarks {
   Eigen::Vector3d crown;        // the highest skin vertex (parts of material "skin"; all drawn ones if none)
+  Eigen::Vector3d top;          // the highest drawn vertex (the hair's top; the crown when bald)
   /// The bottom of the chin (menton): the lowest skin vertex within 20 mm of the midline, at most
   /// 15 mm behind and 40 mm below the lowest chin marker (CHIN*; else the lowest face marker),
   /// which sits on the front of the chin 8–19 mm higher on builtin, ict and makehuman.
