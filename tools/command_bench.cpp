@@ -77,7 +77,7 @@ void RunBenchRender(const BenchArgs& args, const GlobalOptions& global) {
     for (const auto& part : model.topology().parts) triangles += static_cast<long>(part.triangles.size() / 3);
 
     const synth::FramedCamera framed = synth::FrameFace(model, options.framing, options.render);
-    render::Renderer renderer(model.topology(), framed.options);
+    render::Renderer renderer(model.topology(), synth::FaceRenderOptions(framed.options));
     renderer.FrameCamera(framed.box);
     if (!printed_gl) std::printf("OpenGL: %s\n", renderer.GlDescription().c_str());
     printed_gl = true;

@@ -39,6 +39,15 @@ FaceFrameOptions FaceFrameOptionsOf(const AnimateOptions& options) {
 
 }  // namespace
 
+// Faces are closed where the camera can see (the skin, the eyeballs, the teeth), so back faces
+// are culled: the far half of the head is never rasterised, which on llvmpipe is most of a
+// frame's cost (person at 640 x 480: 87 -> N frames/s). Cards seen from both sides (brows,
+// lashes, hair) and the lip mesh are double-sided materials, which are never culled.
+render::RenderOptions FaceRenderOptions(render::RenderOptions options) {
+  options.cull_back_faces = true;
+  return options;
+}
+
 std::pair<int, int> FrameRateAsRational(double fps) {
   if (std::abs(fps - std::round(fps)) < 1e-9) return {static_cast<int>(std::lround(fps)), 1};
   const double ntsc = fps * 1001.0;
@@ -50,7 +59,7 @@ FaceFrameRenderer::FaceFrameRenderer(const face::FaceModel& model, const FaceFra
     : model_(model),
       landmarks_(FindFaceLandmarks(model)),
       framed_(FrameFace(landmarks_, options.framing, options.render)),
-      renderer_(model.topology(), framed_.options),
+      renderer_(model.topology(), FaceRenderOptions(framed_.options)),
       eyes_(options.eyes, options.seed),
       coeffs_(Eigen::VectorXd::Zero(model.component_count())) {
   renderer_.FrameCamera(framed_.box);

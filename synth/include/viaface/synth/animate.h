@@ -79,6 +79,10 @@ struct FaceFrameOptions {
   std::uint64_t seed = kDefaultSeed;
 };
 
+/// The renderer options every face is drawn with: `options` with back faces culled (faces are
+/// closed where the camera sees them; double-sided materials are never culled).
+render::RenderOptions FaceRenderOptions(render::RenderOptions options);
+
 /// Face-marker frames → rendered images, one frame at a time: the gap-aware estimator
 /// (eqs. 11–15; a frame with no face marker at all holds the previous shape), the model's
 /// render positions with the frame's blink and gaze (outside the PCA face: they never move the
