@@ -10,24 +10,11 @@
 
 #include "viaface/base/error.h"
 #include "viaface/base/file_reading.h"
+#include "whitespace_words.h"
 
 namespace viaface::face {
 
 namespace {
-
-bool IsSpace(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
-
-std::vector<std::string_view> SplitWords(std::string_view line) {
-  std::vector<std::string_view> words;
-  std::size_t at = 0;
-  while (at < line.size()) {
-    while (at < line.size() && IsSpace(line[at])) ++at;
-    const std::size_t start = at;
-    while (at < line.size() && !IsSpace(line[at])) ++at;
-    if (at > start) words.push_back(line.substr(start, at - start));
-  }
-  return words;
-}
 
 bool EqualsIgnoringCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
