@@ -77,6 +77,34 @@ render::Image EyeTextureImage(const EyeTextureSpec& spec, int size) {
   return image;
 }
 
+/// Bakes MouthOcclusionSpec into topology.occlusion (see blendshape_rig.h).
+void AddMouthOcclusion(const PostureRecipe& recipe, const ObjMesh& base, const std::vector<int>& new_index,
+                       render::MeshTopology& topology) {
+  const MouthOcclusionSpec& spec = recipe.mouth_occlusion;  // the rig's positions are in mm already
+  double lip_z = 0.0;
+  for (int v : spec.lip_line) {
+    if (v < 0 || v >= base.vertex_count())
+      throw InputError(recipe.file.string(), "mouth_occlusion", "lip_line vertex " + std::to_string(v) + " out of range");
+    lip_z += base.positions(2, v);
+  }
+  lip_z /= double(spec.lip_line.size());
+  std::vector<int> base_of(topology.vertex_count, -1);
+  for (int v = 0; v < base.vertex_count(); ++v)
+    if (new_index[v] >= 0) base_of[new_index[v]] = v;
+  if (topology.occlusion.size() != topology.vertex_count) topology.occlusion = Eigen::VectorXf::Ones(topology.vertex_count);
+  bool any = false;
+  for (const render::MeshPart& part : topology.parts) {
+    const std::string& material = topology.materials[part.material].name;
+    if (std::find(spec.materials.begin(), spec.materials.end(), material) == spec.materials.end()) continue;
+    any = true;
+    for (std::uint32_t vertex : part.triangles) {
+      const double depth = std::max(0.0, lip_z - base.positions(2, base_of[vertex]));
+      topology.occlusion(vertex) = static_cast<float>(spec.floor + (1.0 - spec.floor) * std::exp(-depth / spec.depth_mm));
+    }
+  }
+  if (!any) throw InputError(recipe.file.string(), "mouth_occlusion", "no part has any of the listed materials");
+}
+
 /// Gives the eye_texture's material its procedural texture and the balls' vertices their UVs:
 /// each vertex on the front half of its ball, projected along the ball's axis onto the plane
 /// of the pole, at (offset / iris_mm) / 3 + 0.5 (the texture spans ±1.5 iris radii); the back
@@ -400,6 +428,19 @@ PostureRecipe ReadPostureRecipe(const std::filesystem::path& path) {
       spec.softness_mm = lip.value("softness_mm", spec.softness_mm);
       if (!(spec.softness_mm > 0.0)) throw InputError(path.string(), place, "softness_mm must be positive");
     }
+    place = "mouth_occlusion";
+    if (root.contains("mouth_occlusion")) {
+      const auto& mouth = root["mouth_occlusion"];
+      MouthOcclusionSpec& spec = recipe.mouth_occlusion;
+      spec.materials = mouth.at("materials").get<std::vector<std::string>>();
+      spec.lip_line = mouth.at("lip_line").get<std::vector<int>>();
+      spec.floor = mouth.value("floor", spec.floor);
+      spec.depth_mm = mouth.value("depth_mm", spec.depth_mm);
+      if (spec.materials.empty() || spec.lip_line.empty())
+        throw InputError(path.string(), place, "\"materials\" and \"lip_line\" must not be empty");
+      if (!(spec.floor >= 0.0 && spec.floor <= 1.0) || !(spec.depth_mm > 0.0))
+        throw InputError(path.string(), place, "floor must lie in [0, 1] and depth_mm be positive");
+    }
     if (root.contains("parts")) {
       int index = 0;
       for (const auto& item : root["parts"]) {
@@ -584,6 +625,7 @@ FaceModelSource BuildRigFace(const PostureRecipe& recipe, const BlendshapeRig& r
 
   if (!recipe.eye_texture.eyes.empty()) AddEyeTexture(recipe, base, part_of, new_index, topology);
   if (!recipe.lip_texture.material.empty()) AddLipTexture(recipe, base, new_index, topology);
+  if (!recipe.mouth_occlusion.materials.empty()) AddMouthOcclusion(recipe, base, new_index, topology);
 
   if (!recipe.blink_weights.empty()) {
     for (const auto& [shape, weight] : recipe.blink_weights)

@@ -103,6 +103,28 @@ TEST(IctFaceDataTest, LipsAreRedderThanTheSkinAroundThem) {
   EXPECT_GT(lip_red, chin_red + 0.06);
 }
 
+TEST(IctFaceDataTest, MouthCavityIsDarkerThanTheLipsWhenOpen) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  const FaceModel& ict = Ict(assets);
+  int open = -1;
+  for (int k = 0; k < ict.posture_count(); ++k)
+    if (ict.posture_names()[k] == "open") open = k;
+  ASSERT_GE(open, 0);
+  const Eigen::VectorXd shape = ict.ShapeFromCoefficients(ict.posture_coefficients().col(open));
+  const Still s = Render(ict, shape, Eigen::AlignedBox3f(Eigen::Vector3f(-40, -70, -1e9), Eigen::Vector3f(40, -10, 1e9)));
+  // The mouth's centre in the open posture: half way between the LIP_UPPER and LIP_LOWER markers.
+  Eigen::Vector3f upper = Eigen::Vector3f::Zero(), lower = Eigen::Vector3f::Zero();
+  const Eigen::VectorXd markers = ict.MarkersOfShape(shape);
+  for (std::size_t i = 0; i < ict.markers().size(); ++i) {
+    if (ict.markers()[i].name == "LIP_UPPER") upper = markers.segment<3>(3 * i).cast<float>();
+    if (ict.markers()[i].name == "LIP_LOWER") lower = markers.segment<3>(3 * i).cast<float>();
+  }
+  const double cavity = Luminance(ColourAt(s, 0.5f * (upper + lower), 2));
+  const double lip = Luminance(ColourAt(s, lower, 2));
+  std::printf("open mouth: cavity %.1f, lower lip %.1f\n", cavity, lip);
+  EXPECT_LT(cavity, 0.6 * lip);
+}
+
 TEST(IctFaceDataTest, BlinkClosesTheLidsWithoutMovingTheLipMarkers) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const FaceModel& ict = Ict(assets);

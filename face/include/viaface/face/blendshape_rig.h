@@ -90,6 +90,18 @@ struct LipTextureSpec {
   double softness_mm = 0.8;
 };
 
+/// A dark mouth cavity for a rig face: the vertices of the listed materials (mouth socket, gums,
+/// tongue, teeth) get baked occlusion floor + (1 − floor) exp(−depth / depth_mm), depth being how
+/// far behind the lip line (the mean z of `lip_line`, base-mesh vertices) they lie in the base
+/// mesh; every other vertex stays at 1. A cheap stand-in for ray-traced ambient occlusion that
+/// matches what light does in a mouth: the deeper, the less of the lights reaches in.
+struct MouthOcclusionSpec {
+  std::vector<std::string> materials;       // empty: none
+  std::vector<int> lip_line;                // base-mesh vertices of the lips' front
+  double floor = 0.15;                      // occlusion deep inside
+  double depth_mm = 10.0;                   // e-folding depth behind the lip line
+};
+
 /// A recipe file (JSON; '_' keys are comments):
 /// { "name": "ict",
 ///   "rig": { "base": "ict-facekit/generic_neutral_mesh.obj", "shapes": "ict-facekit", "format": "obj" },
@@ -124,6 +136,9 @@ struct PostureRecipe {
   /// "lip_texture": { "material": "face_skin", "outline": [5708, …], "colour": [r, g, b],
   /// "softness_mm": 0.8 } (optional)
   LipTextureSpec lip_texture;
+  /// "mouth_occlusion": { "materials": ["mouth", "gums", "tongue", "teeth"], "lip_line": [5708, …],
+  /// "floor": 0.15, "depth_mm": 10 } (optional)
+  MouthOcclusionSpec mouth_occlusion;
 };
 
 /// Reads and validates a recipe (all 8 canonical postures present, weights finite). Throws InputError.
