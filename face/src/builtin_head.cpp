@@ -110,6 +110,20 @@ BuiltinHead MakeBuiltinHead(const BuiltinHeadParams& params) {
     src.postures.col(k) = builtin_head::PosePosture(params, m, postures[k]);
   }
 
+  // A blink: the same head with the lids' openings closed (the upper and lower lid lines meet
+  // at the fissure's base line, leaving a crease), as a displacement of the rest shape. The
+  // articulations move nothing near the eyes, so one displacement serves every posture.
+  BuiltinHeadParams shut_params = params;
+  shut_params.features.upper_lid_mm = 0.0;
+  shut_params.features.lower_lid_mm = 0.0;
+  HeadMesh shut;
+  builtin_head::BuildSkinAndLips(shut_params, shut);
+  builtin_head::BuildInnerParts(shut_params, shut);
+  if (int(shut.rest.size()) == n) {
+    src.blink_shape.resize(3 * n);
+    for (int v = 0; v < n; ++v) src.blink_shape.segment<3>(3 * v) = shut.rest[v] - m.rest[v];
+  }
+
   // The paper's lip mesh: across each contour triplet (outer, mid, inner) a natural cubic
   // spline sampled at 15 rows; row 0 is exactly the outer contour, row 14 the inner one.
   const int d_count = kLipContourNodes * kLipMeshRows;

@@ -34,6 +34,20 @@ double CellDifference(const viaface::render::Image& sheet, int a, int b, const E
   return n ? sum / (3 * n) : 0.0;
 }
 
+/// The largest difference of one pixel (mean over its channels, 0..1) between cells a and b within box.
+double LargestPixelDifference(const viaface::render::Image& sheet, int a, int b, const Eigen::AlignedBox2f& box) {
+  double most = 0;
+  for (int y = std::max(0, int(box.min().y())); y < std::min(kCellHeight, int(box.max().y())); ++y)
+    for (int x = std::max(0, int(box.min().x())); x < std::min(kCellWidth, int(box.max().x())); ++x) {
+      const auto* pa = sheet.Pixel((a % 3) * kCellWidth + x, (a / 3) * kCellHeight + y);
+      const auto* pb = sheet.Pixel((b % 3) * kCellWidth + x, (b / 3) * kCellHeight + y);
+      double d = 0;
+      for (int c = 0; c < 3; ++c) d += std::abs(int(pa[c]) - int(pb[c])) / (3 * 255.0);
+      most = std::max(most, d);
+    }
+  return most;
+}
+
 TEST(FaceSheetCliTest, BuiltinGivesAThreeByThreeGridOfItsPosturesAndABlink) {
   const fs::path dir = viaface::testing::ScratchDir("face-sheet");
   const fs::path png = dir / "sheet.png";
@@ -53,8 +67,8 @@ TEST(FaceSheetCliTest, BuiltinGivesAThreeByThreeGridOfItsPosturesAndABlink) {
     ASSERT_NE(found, std::string::npos) << line << "\n" << run.output;
     at = found + line.size();
   }
-  // The built-in face has no lids to close: the blink cell is the relaxed face, and says so.
-  EXPECT_NE(run.output.find("no blink shape"), std::string::npos) << run.output;
+  // The built-in face closes its lids in the blink cell.
+  EXPECT_NE(run.output.find("blink (relaxed, lids closed)"), std::string::npos) << run.output;
 
   // Every posture cell differs from every other one in the mouth region.
   const auto model = viaface::face::FaceModel::Build(viaface::face::MakeBuiltinHeadSource());
@@ -70,8 +84,11 @@ TEST(FaceSheetCliTest, BuiltinGivesAThreeByThreeGridOfItsPosturesAndABlink) {
     for (int b = a + 1; b < 8; ++b)
       EXPECT_GT(CellDifference(sheet, a, b, mouth_box), 0.005) << order[a] << " and " << order[b] << " look alike";
   EXPECT_GT(CellDifference(sheet, 5, 6, mouth_box), 0.05) << "the open mouth looks like the relaxed one";
-  EXPECT_EQ(CellDifference(sheet, 6, 8, Eigen::AlignedBox2f(Eigen::Vector2f(0, 0), Eigen::Vector2f(kCellWidth, kCellHeight))), 0.0)
-      << "without a blink shape the blink cell is the relaxed face";
+  // The blink cell is the relaxed face with the lids closed: pixels change above the nose (the
+  // eyes), none in the mouth region.
+  const Eigen::AlignedBox2f upper_half(Eigen::Vector2f(0, 0), Eigen::Vector2f(kCellWidth, mouth.y() - 25));
+  EXPECT_GT(LargestPixelDifference(sheet, 6, 8, upper_half), 0.25) << "the blink cell's eyes look open";
+  EXPECT_LT(CellDifference(sheet, 6, 8, mouth_box), 0.002) << "the blink moved the mouth";
   fs::remove_all(dir);
 }
 

@@ -53,6 +53,26 @@ Eigen::Matrix3Xd RenderPositions(const face::FaceModelSource& s, int posture) {
   return out;
 }
 
+TEST(BuiltinHead, BlinkClosesTheLidsOverTheEyesAndMovesNothingElse) {
+  const face::FaceModelSource& s = Head().source;
+  const int n = int(s.postures.rows() / 3);
+  ASSERT_EQ(s.blink_shape.size(), 3 * n);
+  const BuiltinHeadParams params;
+  const auto& f = params.features;
+  double most = 0.0, far_from_eyes = 0.0;
+  for (int v = 0; v < n; ++v) {
+    const Eigen::Vector3d rest = Vertex(s, Posture(s, "relaxed"), v);
+    const double moved = s.blink_shape.segment<3>(3 * v).norm();
+    const bool near_eye = std::abs(std::abs(rest.x()) - f.eye_spacing_mm) < 25.0 && std::abs(rest.y() - f.eye_y_mm) < 20.0;
+    if (near_eye) most = std::max(most, moved);
+    else far_from_eyes = std::max(far_from_eyes, moved);
+  }
+  EXPECT_GT(most, 2.0);              // the lid skin comes forward over the eyeball by millimetres
+  EXPECT_LT(far_from_eyes, 1e-9);    // and nothing else moves: not the mouth, not a marker
+  for (const auto& m : s.markers)
+    for (int i = 0; i < 3; ++i) EXPECT_LT(s.blink_shape.segment<3>(3 * m.vertices[i]).norm(), 1e-9) << m.name;
+}
+
 TEST(BuiltinHead, GenerationIsDeterministic) {
   const face::BuiltinHead again = face::MakeBuiltinHead();
   const face::FaceModelSource& a = Head().source;
