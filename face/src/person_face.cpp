@@ -47,6 +47,7 @@ struct Look {
   float alpha_cutoff = 0.5f;
   float alpha_gain = 1.0f;                       // texture alpha × this (clamped): denser hair cards
   std::optional<Eigen::Vector3f> base_color;     // unset: the .mhmat's diffuseColor
+  std::optional<int> draw_order;                 // unset: the .mhclo's z_depth
 };
 
 struct RigidSpec {
@@ -118,6 +119,7 @@ Look ReadLook(const json& item, const std::string& file, const std::string& plac
   if (!(look.alpha_gain > 0.0f)) throw InputError(file, place, "alpha_gain must be positive");
   if (item.contains("alpha_mode")) look.alpha_mode = AlphaModeFromName(item["alpha_mode"].get<std::string>(), file, place);
   if (item.contains("base_color")) look.base_color = Colour(item["base_color"]);
+  if (item.contains("draw_order")) look.draw_order = item["draw_order"].get<int>();
   return look;
 }
 
@@ -379,7 +381,7 @@ render::Material MaterialOf(const std::string& name, const MhMaterial& mh, const
   m.double_sided = !mh.backface_cull;
   m.alpha_mode = look.alpha_mode ? *look.alpha_mode : AlphaModeOf(mh);
   m.alpha_cutoff = look.alpha_cutoff;
-  m.draw_order = draw_order;
+  m.draw_order = look.draw_order ? *look.draw_order : draw_order;
   return m;
 }
 
