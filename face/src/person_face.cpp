@@ -268,43 +268,6 @@ render::Image HalveImage(const render::Image& in) {
   return out;
 }
 
-/// Spreads the colour of the visible texels (alpha ≥ 8) into the transparent ones, a few texels
-/// at a time, so that bilinear and mipmapped samples at a card's edge do not blend in whatever
-/// colour the painter left under alpha 0 (often black or white). Alpha is unchanged.
-void BleedColourIntoTransparency(render::Image& image, int passes) {
-  if (!image.has_alpha()) return;
-  const int w = image.width, h = image.height;
-  std::vector<std::uint8_t> known(std::size_t(w) * h);
-  for (std::size_t i = 0; i < known.size(); ++i) known[i] = image.alpha[i] >= 8;
-  for (int pass = 0; pass < passes; ++pass) {
-    std::vector<std::uint8_t> next = known;
-    bool changed = false;
-    for (int y = 0; y < h; ++y) {
-      for (int x = 0; x < w; ++x) {
-        const std::size_t i = std::size_t(y) * w + x;
-        if (known[i]) continue;
-        int sum[3] = {0, 0, 0}, count = 0;
-        for (int dy = -1; dy <= 1; ++dy) {
-          for (int dx = -1; dx <= 1; ++dx) {
-            const int nx = x + dx, ny = y + dy;
-            if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
-            const std::size_t j = std::size_t(ny) * w + nx;
-            if (!known[j]) continue;
-            for (int c = 0; c < 3; ++c) sum[c] += image.rgb[3 * j + c];
-            ++count;
-          }
-        }
-        if (count == 0) continue;
-        for (int c = 0; c < 3; ++c) image.rgb[3 * i + c] = static_cast<std::uint8_t>(sum[c] / count);
-        next[i] = 1;
-        changed = true;
-      }
-    }
-    known.swap(next);
-    if (!changed) break;
-  }
-}
-
 /// Reads a texture (InputError naming the file when missing or corrupt), scales its alpha by
 /// alpha_gain, halves it until its larger side is at most max_side, and drops its alpha when
 /// the material ignores it.
@@ -317,7 +280,8 @@ render::Image LoadTexture(const std::filesystem::path& path, int max_side, bool 
   while (std::max(image.width, image.height) > max_side && std::min(image.width, image.height) > 1) {
     image = HalveImage(image);
   }
-  BleedColourIntoTransparency(image, 16);
+  // The renderer bleeds the visible colour into the transparent texels when it uploads a
+  // texture with alpha (for every face), so nothing of the kind is done here.
   return image;
 }
 

@@ -89,10 +89,15 @@ void ValidateTopology(const MeshTopology& topology) {
                          " vertices (one per vertex, or none)");
 }
 
-// Interleaves rgb and alpha into RGBA. Fully transparent texels get the colour of the nearest
-// visible ones (push-pull over a 2 × 2 pyramid), so neither bilinear filtering at a card's edge
-// nor the coarser mipmap levels mix in the arbitrary colour (often black) that an image editor
-// leaves under alpha 0, which would draw dark fringes around eyelashes and hair strands.
+// Texels below this alpha (3 %) count as transparent when colour is bled: nearly invisible
+// themselves, but their colour would still weigh fully in the mipmaps' plain averages.
+constexpr std::uint8_t kVisibleAlpha = 8;
+
+// Interleaves rgb and alpha into RGBA. Transparent texels (alpha < kVisibleAlpha) get the colour
+// of the nearest visible ones (push-pull over a 2 × 2 pyramid), alpha unchanged, so neither
+// bilinear filtering at a card's edge nor the coarser mipmap levels mix in the arbitrary colour
+// (often black) that an image editor leaves under alpha 0, which would draw dark fringes around
+// eyelashes and hair strands.
 std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
   const int width = image.width, height = image.height;
   const std::size_t texels = std::size_t(width) * height;
@@ -101,7 +106,8 @@ std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
     std::copy_n(&image.rgb[3 * i], 3, &rgba[4 * i]);
     rgba[4 * i + 3] = image.alpha[i];
   }
-  if (std::find(image.alpha.begin(), image.alpha.end(), 0) == image.alpha.end()) return rgba;
+  if (std::none_of(image.alpha.begin(), image.alpha.end(), [](std::uint8_t a) { return a < kVisibleAlpha; }))
+    return rgba;
   struct Level {
     int width, height;
     std::vector<float> rgbw;  // per texel: r, g, b summed over visible texels below, their count
@@ -113,7 +119,7 @@ std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
       const std::uint8_t* texel = &rgba[4 * (std::size_t(y) * width + x)];
-      if (texel[3] == 0) continue;
+      if (texel[3] < kVisibleAlpha) continue;
       float* sum = levels[0].At(x / 2, y / 2);
       for (int c = 0; c < 3; ++c) sum[c] += texel[c];
       sum[3] += 1;
@@ -141,7 +147,7 @@ std::vector<std::uint8_t> RgbaWithBledColour(const Image& image) {
     for (int x = 0; x < width; ++x) {
       std::uint8_t* texel = &rgba[4 * (std::size_t(y) * width + x)];
       const float* parent = levels[0].At(x / 2, y / 2);
-      if (texel[3] > 0 || parent[3] <= 0) continue;  // visible, or the whole image is transparent
+      if (texel[3] >= kVisibleAlpha || parent[3] <= 0) continue;  // visible, or the whole image is transparent
       for (int c = 0; c < 3; ++c) texel[c] = std::uint8_t(std::lround(std::clamp(parent[c] / parent[3], 0.0f, 255.0f)));
     }
   return rgba;

@@ -12,7 +12,7 @@ namespace viaface::face {
 
 /// Bump when the importers or FaceModel::Build change what they produce: cached models built
 /// by another version are then rebuilt (the version is part of the cache key).
-inline constexpr int kFaceBuildVersion = 3;
+inline constexpr int kFaceBuildVersion = 4;
 
 struct FaceCatalogOptions {
   std::string assets_dir;  // --assets; empty: FindAssetsDir("")
