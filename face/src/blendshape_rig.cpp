@@ -97,10 +97,8 @@ void AddMouthOcclusion(const PostureRecipe& recipe, const ObjMesh& base, const s
     const std::string& material = topology.materials[part.material].name;
     if (std::find(spec.materials.begin(), spec.materials.end(), material) == spec.materials.end()) continue;
     any = true;
-    for (std::uint32_t vertex : part.triangles) {
-      const double depth = std::max(0.0, lip_z - base.positions(2, base_of[vertex]));
-      topology.occlusion(vertex) = static_cast<float>(spec.floor + (1.0 - spec.floor) * std::exp(-depth / spec.depth_mm));
-    }
+    for (std::uint32_t vertex : part.triangles)
+      topology.occlusion(vertex) = OcclusionBehindLips(lip_z, base.positions(2, base_of[vertex]), spec.floor, spec.depth_mm);
   }
   if (!any) throw InputError(recipe.file.string(), "mouth_occlusion", "no part has any of the listed materials");
 }

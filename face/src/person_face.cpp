@@ -644,10 +644,7 @@ Eigen::VectorXf BakeOcclusion(const PersonSpec& spec, const std::filesystem::pat
     z_lip += mean_model(2, model_of_base[v]);
   }
   z_lip /= double(o.lip_line_vertices.size());
-  auto mouth = [&](int vertex) {
-    const double depth = std::max(0.0, z_lip - mean_all(2, vertex));
-    occlusion(vertex) = static_cast<float>(o.floor + (1.0 - o.floor) * std::exp(-depth / o.depth_mm));
-  };
+  auto mouth = [&](int vertex) { occlusion(vertex) = OcclusionBehindLips(z_lip, mean_all(2, vertex), o.floor, o.depth_mm); };
   const std::vector<int> island = UvIslands(base, skin_polygons);
   const int mouth_island = IslandAt(base, skin_polygons, island, o.mouth_interior_uv);
   std::vector<int> socket_islands;

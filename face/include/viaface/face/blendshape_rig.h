@@ -4,6 +4,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -101,6 +102,14 @@ struct MouthOcclusionSpec {
   double floor = 0.15;                      // occlusion deep inside
   double depth_mm = 10.0;                   // e-folding depth behind the lip line
 };
+
+/// The baked occlusion of a point behind the lip line: floor + (1 − floor) exp(−depth / depth_mm)
+/// for a point lying (z_lip − z) mm behind it (points in front count as on it). Shared by the rig
+/// faces' MouthOcclusionSpec and the person face's mouth.
+inline float OcclusionBehindLips(double z_lip, double z, double floor, double depth_mm) {
+  const double depth = z_lip > z ? z_lip - z : 0.0;
+  return static_cast<float>(floor + (1.0 - floor) * std::exp(-depth / depth_mm));
+}
 
 /// A recipe file (JSON; '_' keys are comments):
 /// { "name": "ict",
