@@ -1,5 +1,5 @@
-// viaface bench render | corpus | viapoint: rendering frames per second, corpus import throughput,
-// via-point extraction speed.
+// viaface bench render | corpus | viapoint | arkit: rendering frames per second, corpus import
+// throughput, via-point extraction speed, ARKit weight solving speed.
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <random>
 #include <thread>
 
 #include "bench_machine.h"
@@ -18,10 +19,13 @@
 #include "viaface/codex/viapoint_encoder.h"
 #include "viaface/corpus/corpus_import.h"
 #include "viaface/corpus/corpus_manifest.h"
+#include "viaface/face/arkit_rig.h"
+#include "viaface/face/face_assets.h"
 #include "viaface/face/face_catalog.h"
 #include "viaface/face/posture_sequence.h"
 #include "viaface/render/renderer.h"
 #include "viaface/synth/animate.h"
+#include "viaface/synth/arkit_export.h"
 #include "viaface/synth/corpus_simulation.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -169,6 +173,51 @@ void RunBenchViaPoint(const BenchViaPointArgs& args, const GlobalOptions& global
   std::printf("coded: %.2f arrays/s, %.1f bits/s\n", arrays / seconds, bits / seconds);
 }
 
+struct BenchArkitArgs {
+  std::string rig = "makehuman", face = "makehuman";
+  int frames = 6000;
+  double noise_mm = 0.1;
+};
+
+// A say-like drive without the speech: the face's own postures, 12 frames from one to the next in
+// a fixed cycle, with Gaussian marker noise (so warm starts do not meet identical frames).
+void RunBenchArkit(const BenchArkitArgs& args) {
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, {}));
+  auto start = std::chrono::steady_clock::now();
+  const face::ArkitRig rig = face::LoadArkitRig(args.rig, face::FindAssetsDir(""));
+  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  synth::FaceMotion motion;
+  for (int i : model.FaceMarkerIndices()) motion.marker_names.push_back(model.markers()[i].name);
+  motion.face_markers.resize(args.frames, 3 * static_cast<Eigen::Index>(motion.marker_names.size()));
+  std::mt19937 random(1);
+  std::normal_distribution<double> noise(0.0, args.noise_mm);
+  const Eigen::MatrixXd postures = model.marker_basis() * model.posture_coefficients();  // 3Mf × K, about the mean
+  const int k = model.posture_count();
+  for (int f = 0; f < args.frames; ++f) {
+    const int from = (f / 12) % k, to = (from + 3) % k;
+    const double t = (f % 12) / 12.0;
+    Eigen::VectorXd m = model.face_marker_mean() + (1 - t) * postures.col(from) + t * postures.col(to);
+    for (Eigen::Index i = 0; i < m.size(); ++i) m(i) += noise(random);
+    motion.face_markers.row(f) = m.transpose();
+  }
+  motion.head_pose.assign(args.frames, Eigen::Matrix4f::Identity());
+  motion.extras.assign(args.frames, {});
+  start = std::chrono::steady_clock::now();
+  const synth::ArkitTrack track = synth::SolveArkitTrack(rig, model, motion);
+  const double solve_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  start = std::chrono::steady_clock::now();
+  const std::size_t csv_bytes = synth::FormatLiveLinkCsv(track).size(), json_bytes = synth::FormatArkitJson(track).size();
+  const double format_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("machine: %s\n", MachineDescription().c_str());
+  std::printf("rig %s (%d shapes, %zu solved, loaded in %.3f s), face %s, %d frames, %.2g mm marker noise\n",
+              rig.name.c_str(), rig.shape_count(), track.solved.size(), load_s, model.name().c_str(), args.frames,
+              args.noise_mm);
+  std::printf("solve: %.3f s, %.0f frames/s (%.1f us a frame), fit rms mean %.3f mm, max %.3f mm\n", solve_s,
+              args.frames / solve_s, 1e6 * solve_s / args.frames, track.fit_rms_mm.mean(), track.fit_max_mm.maxCoeff());
+  std::printf("format: CSV %zu bytes + JSON %zu bytes in %.3f s (%.1f s of 60 fps movie per s)\n", csv_bytes,
+              json_bytes, format_s, args.frames / 60.0 / format_s);
+}
+
 }  // namespace bench_command
 
 void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
@@ -213,6 +262,16 @@ void AddBenchCommands(CLI::App& app, const GlobalOptions& global) {
   v->add_option("--basis", vp->basis, "markers or coefficients")->capture_default_str();
   v->add_option("--face", vp->face, "Face model (head registration; the coefficients)")->capture_default_str();
   v->callback([vp, &global] { RunBenchViaPoint(*vp, global); });
+
+  auto ak = std::make_shared<BenchArkitArgs>();
+  auto* a = bench->add_subcommand("arkit",
+                                  "ARKit weight solving speed on a drive through a face's postures (frames per second).\n"
+                                  "Example: viaface bench arkit --rig makehuman --face makehuman --frames 6000");
+  a->add_option("--rig", ak->rig, "ARKit rig: makehuman or ict")->capture_default_str();
+  a->add_option("--face", ak->face, "Face model whose postures drive the markers")->capture_default_str();
+  a->add_option("--frames", ak->frames, "Frames to solve")->capture_default_str()->check(CLI::Range(10, 10000000));
+  a->add_option("--noise", ak->noise_mm, "Gaussian marker noise (mm)")->capture_default_str()->check(CLI::Range(0.0, 10.0));
+  a->callback([ak] { RunBenchArkit(*ak); });
 
   AddBenchSayCommand(*bench, global);
   AddBenchCodexCommand(*bench, global);
