@@ -30,6 +30,8 @@ find_package(CLI11 REQUIRED)
 find_package(OpenSSL REQUIRED)
 find_package(CURL REQUIRED)
 find_package(ZLIB REQUIRED)
+# Debian's libtinygltf-dev: the shared libtinygltf.so (its own stb_image and nlohmann-json inside).
+find_package(TinyGLTF REQUIRED)
 
 # Libraries in dependency order; each sees another only through target_link_libraries, so the
 # compiler enforces the arrows (a header of a library not linked is not on the include path).

@@ -59,7 +59,7 @@ using FramePtr = std::unique_ptr<AVFrame, FrameFree>;
 using PacketPtr = std::unique_ptr<AVPacket, PacketFree>;
 
 /// Encodes the image into the bytes of a PNG file.
-std::vector<std::uint8_t> EncodePng(const std::filesystem::path& path, const Image& image) {
+std::vector<std::uint8_t> EncodePngBytes(const std::filesystem::path& path, const Image& image) {
   const AVCodec* codec = avcodec_find_encoder(AV_CODEC_ID_PNG);
   if (codec == nullptr) Fail(path, "encoding", "this FFmpeg has no PNG encoder");
   CodecContextPtr context(avcodec_alloc_context3(codec));
@@ -72,6 +72,9 @@ std::vector<std::uint8_t> EncodePng(const std::filesystem::path& path, const Ima
   context->height = image.height;
   context->pix_fmt = format;
   context->time_base = {1, 1};
+  // Square pixels said in the pHYs chunk (FFmpeg otherwise writes 0:0 there, which glTF's
+  // validator reads as non-square pixels).
+  context->sample_aspect_ratio = {1, 1};
   if (const int error = avcodec_open2(context.get(), codec, nullptr); error < 0)
     Fail(path, "encoding", "opening the PNG encoder: " + AvText(error));
 
@@ -126,7 +129,7 @@ void WritePng(const std::filesystem::path& path, const Image& image) {
   assert(image.width > 0 && image.height > 0);
   assert(image.rgb.size() == std::size_t(3) * image.width * image.height);
   assert(!image.has_alpha() || image.alpha.size() == std::size_t(image.width) * image.height);
-  const std::vector<std::uint8_t> bytes = EncodePng(path, image);
+  const std::vector<std::uint8_t> bytes = EncodePngBytes(path, image);
 
   base::AtomicOutputFile out(path);
   std::FILE* file = std::fopen(out.temp_path().c_str(), "wb");
@@ -135,6 +138,13 @@ void WritePng(const std::filesystem::path& path, const Image& image) {
   const int write_errno = written ? 0 : errno;
   if (std::fclose(file) != 0 || !written) Fail(path, "writing", std::strerror(write_errno != 0 ? write_errno : errno));
   out.Commit();
+}
+
+std::vector<std::uint8_t> EncodePng(const Image& image, const std::filesystem::path& name) {
+  assert(image.width > 0 && image.height > 0);
+  assert(image.rgb.size() == std::size_t(3) * image.width * image.height);
+  assert(!image.has_alpha() || image.alpha.size() == std::size_t(image.width) * image.height);
+  return EncodePngBytes(name, image);
 }
 
 Image ReadPng(const std::filesystem::path& path) {

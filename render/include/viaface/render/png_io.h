@@ -1,7 +1,9 @@
 // PNG stills through FFmpeg's own PNG encoder and decoder (libavcodec; no libpng needed).
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "viaface/render/mesh.h"
 
@@ -13,6 +15,10 @@ namespace viaface::render {
 /// Asserts a non-empty image whose rgb holds width × height × 3 bytes (and alpha, when not
 /// empty, width × height).
 void WritePng(const std::filesystem::path& path, const Image& image);
+
+/// The bytes of the PNG file WritePng would write (RGB, or RGBA with an alpha plane), for files
+/// that embed PNGs (glTF). `name` names the image in errors (InputError); same asserts as WritePng.
+std::vector<std::uint8_t> EncodePng(const Image& image, const std::filesystem::path& name = "PNG image");
 
 /// Reads a PNG of any bit depth and colour type, converted to 8-bit RGB (16-bit channels
 /// rounded). When the PNG has transparency — an alpha channel (RGBA, grey + alpha), a tRNS
