@@ -67,9 +67,6 @@ GltfScene PlantedScene() {
 class GltfWriterTest : public ::testing::Test {
  protected:
   testing::ScratchFolder scratch_{"gltf-writer"};
-  void TearDown() override {
-    if (const char* keep = std::getenv("VIAFACE_KEEP_GLB")) for (auto& f : std::filesystem::directory_iterator(scratch_.path())) std::filesystem::copy_file(f.path(), std::filesystem::path(keep) / f.path().filename(), std::filesystem::copy_options::overwrite_existing);
-  }
 };
 
 TEST_F(GltfWriterTest, AGlbReadBackHoldsThePlantedMeshInMetres) {
