@@ -65,7 +65,7 @@ FaceFrameRenderer::FaceFrameRenderer(const face::FaceModel& model, const FaceFra
   renderer_.FrameCamera(framed_.box);
 }
 
-Eigen::VectorXd FaceFrameRenderer::Shape(const Eigen::VectorXd& p) {
+void EstimateFrameCoefficients(const face::FaceModel& model, const Eigen::VectorXd& p, Eigen::VectorXd& coefficients) {
   const int markers = static_cast<int>(p.size() / 3);
   std::vector<bool> present(markers);
   int present_count = 0;
@@ -74,23 +74,32 @@ Eigen::VectorXd FaceFrameRenderer::Shape(const Eigen::VectorXd& p) {
     present_count += present[m];
   }
   if (present_count == markers) {
-    coeffs_ = model_.CoefficientsFromFaceMarkers(p);
+    coefficients = model.CoefficientsFromFaceMarkers(p);
   } else if (present_count > 0) {
-    coeffs_ = model_.CoefficientsFromFaceMarkers(p, present);
+    coefficients = model.CoefficientsFromFaceMarkers(p, present);
   }  // else: hold the previous coefficients
-  return model_.ShapeFromCoefficients(coeffs_);
 }
 
-face::RenderExtras FaceFrameRenderer::LookingAtCamera(const Eigen::Matrix4f& head_pose) const {
+face::RenderExtras GazeAtCamera(const FaceLandmarks& landmarks, const Eigen::Vector3f& camera_eye,
+                                const Eigen::Matrix4f& head_pose) {
   face::RenderExtras extras;
-  if (!eyes_.options().gaze.enabled) return extras;
   // The camera as the head sees it, from the middle of the eyes.
-  const Eigen::Vector4f camera = head_pose.inverse() * framed_.camera.eye.homogeneous();
-  const Eigen::Vector3d towards = camera.head<3>().cast<double>() - landmarks_.eyes;
+  const Eigen::Vector4f camera = head_pose.inverse() * camera_eye.homogeneous();
+  const Eigen::Vector3d towards = camera.head<3>().cast<double>() - landmarks.eyes;
   constexpr double kDegrees = 180.0 / std::numbers::pi;
   extras.gaze_yaw_deg = kDegrees * std::atan2(towards.x(), towards.z());
   extras.gaze_pitch_deg = kDegrees * std::atan2(towards.y(), std::hypot(towards.x(), towards.z()));
   return extras;
+}
+
+Eigen::VectorXd FaceFrameRenderer::Shape(const Eigen::VectorXd& p) {
+  EstimateFrameCoefficients(model_, p, coeffs_);
+  return model_.ShapeFromCoefficients(coeffs_);
+}
+
+face::RenderExtras FaceFrameRenderer::LookingAtCamera(const Eigen::Matrix4f& head_pose) const {
+  if (!eyes_.options().gaze.enabled) return {};
+  return GazeAtCamera(landmarks_, framed_.camera.eye, head_pose);
 }
 
 face::RenderExtras FaceFrameRenderer::Extras(double time_s, const Eigen::Matrix4f& head_pose) {

@@ -83,6 +83,17 @@ struct FaceFrameOptions {
 /// closed where the camera sees them; double-sided materials are never culled).
 render::RenderOptions FaceRenderOptions(render::RenderOptions options);
 
+/// The gap-aware estimator of one frame (eqs. 11–12): face_markers (3Mf, the model's
+/// FaceMarkerIndices() order, NaN gaps) → `coefficients` (C), re-derived from the present markers
+/// when some are missing, and left as they are (the previous frame's) when none is present.
+void EstimateFrameCoefficients(const face::FaceModel& model, const Eigen::VectorXd& face_markers,
+                               Eigen::VectorXd& coefficients);
+
+/// The gaze (RenderExtras yaw and pitch, degrees; blink 0) that puts the eyes on a camera at
+/// `camera_eye` (model frame, mm) from a head in this pose, seen from the eyes' midpoint.
+face::RenderExtras GazeAtCamera(const FaceLandmarks& landmarks, const Eigen::Vector3f& camera_eye,
+                                const Eigen::Matrix4f& head_pose);
+
 /// Face-marker frames → rendered images, one frame at a time: the gap-aware estimator
 /// (eqs. 11–15; a frame with no face marker at all holds the previous shape), the model's
 /// render positions with the frame's blink and gaze (outside the PCA face: they never move the

@@ -1,0 +1,130 @@
+#include "viaface/synth/face_gltf.h"
+
+#include <cassert>
+#include <cmath>
+#include <cstdio>
+
+#include "viaface/base/error.h"
+
+namespace viaface::synth {
+namespace {
+
+constexpr double kMetresPerMm = 0.001;
+
+std::string_view MorphsName(FaceGlbOptions::Morphs morphs) {
+  return morphs == FaceGlbOptions::Morphs::kPca ? "pca" : "arkit";
+}
+
+/// What every face glb shares: the motion's head poses and fps, the options, the extras.
+render::GltfScene FaceScene(const std::string& name, const FaceMotion& motion, const FaceGlbOptions& options) {
+  render::GltfScene scene;
+  scene.name = "head";
+  scene.metres_per_unit = kMetresPerMm;
+  scene.textures = options.textures;
+  scene.morph_tolerance = static_cast<float>(options.morph_tolerance_mm);
+  scene.generator = "viaface";
+  scene.animation.name = "speech";
+  scene.animation.fps = motion.fps;
+  scene.animation.pose = motion.head_pose;
+  scene.extras = {{"generator", std::string("viaface")},
+                  {"face", name},
+                  {"morphs", std::string(MorphsName(options.morphs))},
+                  {"fps", motion.fps},
+                  {"frames", double(motion.frames())},
+                  {"duration_s", motion.duration_s()}};
+  if (!options.audio_file.empty()) scene.extras.emplace_back("audio", options.audio_file);
+  return scene;
+}
+
+}  // namespace
+
+FaceMorphBasis LineariseFaceMorphs(const face::FaceModel& model) {
+  FaceMorphBasis basis;
+  const int components = model.component_count();
+  basis.rest = model.RenderPositions(model.mean());
+  basis.scale = model.component_variance().cwiseMax(0.0).cwiseSqrt();
+  for (int k = 0; k < components; ++k) {
+    const double s = basis.scale[k] > 0 ? basis.scale[k] : 1.0;
+    basis.scale[k] = s;
+    Eigen::VectorXd up = Eigen::VectorXd::Zero(components), down = up;
+    up[k] = s;
+    down[k] = -s;
+    basis.names.push_back("pc" + std::to_string(k + 1));
+    basis.deltas.push_back(0.5f * (model.RenderPositions(model.ShapeFromCoefficients(up)) -
+                                   model.RenderPositions(model.ShapeFromCoefficients(down))));
+  }
+  if (model.blink_shape().size() > 0) {
+    face::RenderExtras closed;
+    closed.blink = 1.0;
+    basis.names.push_back("blink");
+    basis.deltas.push_back(model.RenderPositions(model.mean(), closed) - basis.rest);
+  }
+  return basis;
+}
+
+Eigen::MatrixXf FaceMorphWeights(const FaceMorphBasis& basis, const FaceMotion& motion) {
+  const Eigen::Index components = basis.scale.size();
+  assert(motion.coefficients.cols() == components);
+  Eigen::MatrixXf weights(motion.frames(), basis.names.size());
+  for (int f = 0; f < motion.frames(); ++f) {
+    for (Eigen::Index k = 0; k < components; ++k) weights(f, k) = float(motion.coefficients(f, k) / basis.scale[k]);
+    if (basis.has_blink()) weights(f, components) = float(motion.extras[f].blink);
+  }
+  return weights;
+}
+
+MorphLinearisationError MeasureMorphLinearisation(const face::FaceModel& model, const FaceMorphBasis& basis,
+                                                  const FaceMotion& motion) {
+  MorphLinearisationError error;
+  const Eigen::MatrixXf weights = FaceMorphWeights(basis, motion);
+  for (int f = 0; f < motion.frames(); ++f) {
+    face::RenderExtras extras;
+    extras.blink = motion.extras[f].blink;
+    const Eigen::Matrix3Xf exact =
+        model.RenderPositions(model.ShapeFromCoefficients(motion.coefficients.row(f).transpose()), extras);
+    Eigen::Matrix3Xf linear = basis.rest;
+    for (std::size_t t = 0; t < basis.deltas.size(); ++t) linear += weights(f, t) * basis.deltas[t];
+    Eigen::Index vertex = 0;
+    const double distance = (exact - linear).colwise().norm().maxCoeff(&vertex);
+    if (distance > error.max_mm) error = {distance, f, static_cast<int>(vertex)};
+  }
+  return error;
+}
+
+std::vector<std::uint8_t> FaceMotionGlb(const face::FaceModel& model, const FaceMotion& motion,
+                                        const FaceGlbOptions& options) {
+  if (options.morphs != FaceGlbOptions::Morphs::kPca)
+    throw UsageError("--morphs arkit needs the face's ARKit rig and solved weights (FaceMotionGlbArkit); not yet "
+                     "available for face '" + model.name() + "'");
+  assert(motion.coefficients.cols() == model.component_count());
+  const FaceMorphBasis basis = LineariseFaceMorphs(model);
+  render::GltfScene scene = FaceScene(model.name(), motion, options);
+  scene.topology = model.topology();
+  scene.positions = basis.rest;
+  for (std::size_t t = 0; t < basis.names.size(); ++t) scene.morphs.push_back({basis.names[t], basis.deltas[t]});
+  scene.animation.weights = FaceMorphWeights(basis, motion);
+  std::string scales;
+  for (Eigen::Index k = 0; k < basis.scale.size(); ++k) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%s%.9g", k ? "," : "", basis.scale[k]);
+    scales += text;
+  }
+  scene.extras.emplace_back("coefficient_scales", scales);
+  return render::EncodeGlb(scene);
+}
+
+std::vector<std::uint8_t> FaceMotionGlbArkit(const ArkitMeshMorphs& rig, const Eigen::MatrixXd& weights,
+                                             const FaceMotion& motion, const FaceGlbOptions& options) {
+  assert(weights.rows() == motion.frames());
+  assert(weights.cols() == static_cast<Eigen::Index>(rig.names.size()) && rig.deltas.size() == rig.names.size());
+  FaceGlbOptions arkit = options;
+  arkit.morphs = FaceGlbOptions::Morphs::kArkit;
+  render::GltfScene scene = FaceScene(rig.name, motion, arkit);
+  scene.topology = rig.topology;
+  scene.positions = rig.positions;
+  for (std::size_t t = 0; t < rig.names.size(); ++t) scene.morphs.push_back({rig.names[t], rig.deltas[t]});
+  scene.animation.weights = weights.cast<float>();
+  return render::EncodeGlb(scene);
+}
+
+}  // namespace viaface::synth

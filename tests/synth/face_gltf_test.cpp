@@ -1,0 +1,218 @@
+// The face's glb: round trip through tinygltf (targets, names, vertices in metres at the mean
+// face, animation length, channels), the linearised morph targets against the renderer's
+// RenderPositions, FaceMotionOfDrive against the estimator, the ARKit path, and the person face's
+// textures and sizes (a DataTest).
+#include "viaface/synth/face_gltf.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <set>
+
+#include "scratch_folder.h"
+#include "small_corpus.h"
+#include "test_assets.h"
+#include "viaface/base/atomic_output_file.h"
+#include "viaface/base/error.h"
+#include "viaface/face/face_catalog.h"
+#include "viaface/synth/framing.h"
+
+namespace viaface::synth {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// A motion of `seconds` at `fps` that walks through the model's key postures (one a half
+/// second, eased between), with the head turning ±4° and swaying ±3 mm, and a blink each 2 s.
+FaceMotion PosturesMotion(const face::FaceModel& model, double seconds, double fps) {
+  FaceMotionRecorder recorder(model, fps);
+  const int frames = static_cast<int>(std::lround(seconds * fps));
+  const Eigen::MatrixXd& postures = model.posture_coefficients();
+  for (int f = 0; f < frames; ++f) {
+    const double t = f / fps, u = t / 0.5;
+    const int k = static_cast<int>(u) % model.posture_count(), next = (k + 1) % model.posture_count();
+    const double blend = MinimumJerkStep(u - std::floor(u));
+    const Eigen::VectorXd coefficients = (1 - blend) * postures.col(k) + blend * postures.col(next);
+    Eigen::Matrix4f pose = Eigen::Matrix4f::Identity();
+    pose.topLeftCorner<3, 3>() =
+        Eigen::AngleAxisf(float(4.0 * std::numbers::pi / 180 * std::sin(t)), Eigen::Vector3f::UnitY()).toRotationMatrix();
+    pose.topRightCorner<3, 1>() = Eigen::Vector3f(float(3 * std::sin(2 * t)), 0, 0);
+    face::RenderExtras extras;
+    extras.blink = std::max(0.0, 1.0 - std::abs(std::fmod(t, 2.0) - 1.0) / 0.15);
+    recorder.AddFrame(model.FaceMarkersOfShape(model.ShapeFromCoefficients(coefficients)), coefficients, pose, extras);
+  }
+  return recorder.Finish();
+}
+
+class FaceGltfTest : public ::testing::Test {
+ protected:
+  static const face::FaceModel& Model() { return testing::BuiltinFace(); }
+  testing::ScratchFolder scratch_{"face-gltf"};
+};
+
+TEST_F(FaceGltfTest, AGlbRoundTripHoldsTheComponentsTheMeanFaceAndTheMotion) {
+  const face::FaceModel& model = Model();
+  const FaceMotion motion = PosturesMotion(model, 3.0, 30.0);
+  FaceGlbOptions options;
+  options.audio_file = "take.wav";
+  const std::vector<std::uint8_t> glb = FaceMotionGlb(model, motion, options);
+  base::WriteFileAtomically(scratch_ / "face.glb", std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+  const render::GltfSummary summary = render::ReadGlbSummary(scratch_ / "face.glb");
+
+  const int blink = model.blink_shape().size() > 0 ? 1 : 0;
+  EXPECT_EQ(summary.target_count, model.component_count() + blink);
+  std::vector<std::string> names;
+  for (int k = 1; k <= model.component_count(); ++k) names.push_back("pc" + std::to_string(k));
+  if (blink) names.push_back("blink");
+  EXPECT_EQ(summary.target_names, names);
+  EXPECT_NEAR(summary.animation_duration_s, motion.duration_s(), 1.0 / motion.fps);
+  EXPECT_EQ(summary.channels, (std::vector<std::string>{"head.weights", "head.rotation", "head.translation"}));
+  EXPECT_EQ(summary.vertex_count, model.topology().vertex_count);
+  // The model's own vertices at rest are the mean face, in metres.
+  const Eigen::Map<const Eigen::Matrix3Xd> mean(model.mean().data(), 3, model.vertex_count());
+  EXPECT_LT((summary.positions.leftCols(model.vertex_count()).cast<double>() - 1e-3 * mean).cwiseAbs().maxCoeff(), 1e-7);
+  // Frame 20's weights are its coefficients over the scales.
+  const FaceMorphBasis basis = LineariseFaceMorphs(model);
+  for (int k = 0; k < model.component_count(); ++k)
+    EXPECT_NEAR(summary.weights(20, k), motion.coefficients(20, k) / basis.scale[k], 1e-5) << k;
+  EXPECT_EQ(summary.extras.at("audio"), "take.wav");
+  EXPECT_EQ(summary.extras.at("morphs"), "pca");
+  EXPECT_EQ(summary.extras.at("face"), model.name());
+}
+
+TEST_F(FaceGltfTest, TheLinearTargetsReproduceRenderPositionsAndOnlyTheRigidGroupsDiffer) {
+  const face::FaceModel& model = Model();
+  const FaceMotion motion = PosturesMotion(model, 4.0, 30.0);
+  const FaceMorphBasis basis = LineariseFaceMorphs(model);
+  const MorphLinearisationError error = MeasureMorphLinearisation(model, basis, motion);
+  std::printf("builtin: linearised morph targets within %.4f mm of RenderPositions (frame %d, vertex %d)\n",
+              error.max_mm, error.frame, error.vertex);
+  EXPECT_LT(error.max_mm, 0.5);
+  // Outside the rigid groups the model is linear: the worst vertex must be in one of them, or the
+  // error is at float rounding.
+  bool in_rigid = false;
+  for (const auto& group : model.derived().rigid)
+    in_rigid |= error.vertex >= model.vertex_count() + group.first &&
+                error.vertex < model.vertex_count() + group.first + group.count;
+  EXPECT_TRUE(in_rigid || error.max_mm < 1e-3) << error.vertex;
+}
+
+TEST_F(FaceGltfTest, MotionOfADriveFollowsTheEstimatorAndHoldsThroughAFrameWithoutMarkers) {
+  const face::FaceModel& model = Model();
+  const FaceMotion posed = PosturesMotion(model, 1.0, 30.0);
+  FaceDrive drive;
+  drive.fps = 30.0;
+  drive.face_markers = posed.face_markers;
+  drive.face_markers.row(10).setConstant(std::numeric_limits<double>::quiet_NaN());
+  drive.head_pose = posed.head_pose;
+  AnimateOptions options;
+  options.fps = 30.0;
+  const FaceMotion motion = FaceMotionOfDrive(model, drive, options);
+  ASSERT_EQ(motion.frames(), posed.frames());
+  EXPECT_EQ(motion.coefficients.cols(), model.component_count());
+  EXPECT_EQ(motion.marker_names.size(), model.FaceMarkerIndices().size());
+  EXPECT_EQ(motion.face, model.name());
+  // The ridge estimator recovers a posture's coefficients from its own markers to ~1e-6 relative.
+  const double tolerance = 1e-5 * posed.coefficients.cwiseAbs().maxCoeff();
+  for (int f : {0, 9, 20})
+    EXPECT_LT((motion.coefficients.row(f) - posed.coefficients.row(f)).cwiseAbs().maxCoeff(), tolerance) << f;
+  EXPECT_EQ(motion.coefficients.row(10), motion.coefficients.row(9));  // held
+  // Gaze on the camera: straight ahead when the head is still, about −4° · sin t in yaw as it turns.
+  const FaceLandmarks landmarks = FindFaceLandmarks(model);
+  const FramedCamera framed = FrameFace(landmarks, options.framing, options.render);
+  const face::RenderExtras at_camera = GazeAtCamera(landmarks, framed.camera.eye, drive.head_pose[20]);
+  EXPECT_NEAR(motion.extras[20].gaze_yaw_deg, at_camera.gaze_yaw_deg, 3.0);  // + a saccade of at most 3°
+  EXPECT_EQ(motion.head_pose[20], drive.head_pose[20]);
+}
+
+TEST_F(FaceGltfTest, AnArkitRigIsWrittenWithItsNamesAndSolvedWeights) {
+  const face::FaceModel& model = Model();
+  const FaceMotion motion = PosturesMotion(model, 1.0, 30.0);
+  ArkitMeshMorphs rig;
+  rig.name = "rig";
+  rig.topology = model.topology();
+  rig.positions = model.RenderPositions(model.mean());
+  rig.names = {"jawOpen", "mouthSmileLeft"};
+  const FaceMorphBasis basis = LineariseFaceMorphs(model);
+  rig.deltas = {basis.deltas[0], basis.deltas[1]};
+  Eigen::MatrixXd weights = Eigen::MatrixXd::Zero(motion.frames(), 2);
+  for (int f = 0; f < motion.frames(); ++f) weights(f, 0) = f / double(motion.frames()), weights(f, 1) = 0.5;
+  const std::vector<std::uint8_t> glb = FaceMotionGlbArkit(rig, weights, motion, {});
+  base::WriteFileAtomically(scratch_ / "rig.glb", std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+  const render::GltfSummary summary = render::ReadGlbSummary(scratch_ / "rig.glb");
+  EXPECT_EQ(summary.target_names, rig.names);
+  EXPECT_EQ(summary.extras.at("morphs"), "arkit");
+  EXPECT_NEAR(summary.weights(15, 0), 0.5, 1e-6);
+  EXPECT_NEAR(summary.weights(15, 1), 0.5, 1e-6);
+}
+
+TEST_F(FaceGltfTest, ArkitMorphsWithoutARigAreAUsageError) {
+  FaceGlbOptions options;
+  options.morphs = FaceGlbOptions::Morphs::kArkit;
+  EXPECT_THROW(FaceMotionGlb(Model(), PosturesMotion(Model(), 0.2, 30.0), options), UsageError);
+}
+
+/// glb bytes and export time of a 10 s motion at 60 fps, printed (the figures in the report).
+/// Returns the linearisation error (mm).
+double MeasureTenSeconds(const face::FaceModel& model, const fs::path& folder) {
+  const FaceMotion motion = PosturesMotion(model, 10.0, 60.0);
+  for (bool textures : {true, false}) {
+    FaceGlbOptions options;
+    options.textures = textures;
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<std::uint8_t> glb = FaceMotionGlb(model, motion, options);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const fs::path path = folder / (model.name() + (textures ? "-textured.glb" : "-plain.glb"));
+    base::WriteFileAtomically(path, std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+    const render::GltfSummary summary = render::ReadGlbSummary(path);
+    std::printf("%s, 10 s at 60 fps, textures %s: %zu bytes (mesh %zu, morph %zu, animation %zu, image %zu), "
+                "%d vertices, stored per target:",
+                model.name().c_str(), textures ? "on" : "off", glb.size(), summary.view_bytes.count("mesh") ? summary.view_bytes.at("mesh") : 0,
+                summary.view_bytes.count("morph") ? summary.view_bytes.at("morph") : 0,
+                summary.view_bytes.count("animation") ? summary.view_bytes.at("animation") : 0,
+                summary.view_bytes.count("image") ? summary.view_bytes.at("image") : 0, summary.vertex_count);
+    for (int n : summary.target_stored_vertices) std::printf(" %d", n);
+    std::printf("; %.3f s to encode\n", seconds);
+    if (!textures) {
+      EXPECT_LT(glb.size(), 2'000'000u);
+    }
+  }
+  const MorphLinearisationError error = MeasureMorphLinearisation(model, LineariseFaceMorphs(model), motion);
+  std::string group = "no rigid group";
+  for (const auto& g : model.derived().rigid)
+    if (error.vertex >= model.vertex_count() + g.first && error.vertex < model.vertex_count() + g.first + g.count)
+      group = g.name;
+  std::printf("%s: linearisation within %.4f mm (frame %d, vertex %d: %s)\n", model.name().c_str(), error.max_mm,
+              error.frame, error.vertex, group.c_str());
+  return error.max_mm;
+}
+
+TEST_F(FaceGltfTest, TenSecondsOfTheBuiltinFaceFitInTwoMegabytes) { MeasureTenSeconds(Model(), scratch_.path()); }
+
+TEST(FaceGltfDataTest, ThePersonFaceCarriesItsTexturesAndFitsTheSizeTarget) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  face::FaceCatalogOptions catalog;
+  catalog.assets_dir = assets.string();
+  const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel("person", catalog));
+  testing::ScratchFolder scratch("face-gltf-person");
+  const std::vector<std::uint8_t> glb = FaceMotionGlb(model, PosturesMotion(model, 1.0, 30.0), {});
+  base::WriteFileAtomically(scratch / "person.glb", std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+  const render::GltfSummary summary = render::ReadGlbSummary(scratch / "person.glb");
+  EXPECT_GE(summary.images, 1);
+  EXPECT_EQ(summary.materials, static_cast<int>(model.topology().materials.size()));
+  int textured = 0;
+  for (bool t : summary.textured) textured += t;
+  EXPECT_GE(textured, 1);
+  const std::set<std::string> modes(summary.alpha_modes.begin(), summary.alpha_modes.end());
+  EXPECT_TRUE(modes.count("BLEND") || modes.count("MASK"));  // hair, lashes, brows are cut-outs or blended
+  // The lower teeth turn with the jaw (Horn), which a morph target can only follow along the
+  // chord: 2.28 mm at the widest posture, measured; the bound keeps it from growing unnoticed.
+  EXPECT_LT(MeasureTenSeconds(model, scratch.path()), 3.0);
+}
+
+}  // namespace
+}  // namespace viaface::synth
