@@ -30,6 +30,7 @@ void AddViaPointCommands(CLI::App& app, const GlobalOptions& global);
 void AddCodexCommands(CLI::App& app, const GlobalOptions& global);   // command_codex.cpp
 void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global);  // command_acoustics.cpp
 void AddSayCommand(CLI::App& app, const GlobalOptions& global);      // command_say.cpp
+void AddExportCommand(CLI::App& app, const GlobalOptions& global);   // command_export.cpp
 /// `viaface bench say` and `viaface bench codex`, added to the bench group by AddBenchCommands.
 void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global);    // command_say.cpp
 void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // command_bench_codex.cpp

@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
   AddCodexCommands(app, global);
   AddAcousticsCommands(app, global);
   AddSayCommand(app, global);
+  AddExportCommand(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

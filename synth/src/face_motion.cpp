@@ -54,6 +54,7 @@ FaceMotion FaceMotionOfDrive(const face::FaceModel& model, const FaceDrive& driv
       extras.gaze_pitch_deg += camera.gaze_pitch_deg;
     }
     recorder.AddFrame(markers, coefficients, drive.head_pose[f], extras);
+    if (options.progress) options.progress(f + 1, frames);
   }
   return recorder.Finish();
 }
