@@ -117,11 +117,20 @@ std::vector<std::uint8_t> TexturePng(const Image& image, int index) {
   return EncodePng(bled, name);
 }
 
-void AddMaterials(const GltfScene& scene, BufferBuilder& buffers) {
+/// The glTF materials of the materials that non-empty parts use (the validator calls others
+/// unused); returns the glTF index of each topology material, −1 for those left out.
+std::vector<int> AddMaterials(const GltfScene& scene, BufferBuilder& buffers) {
   tinygltf::Model& model = buffers.model();
   const MeshTopology& topology = scene.topology;
+  std::vector<int> index(topology.materials.size(), -1);
+  for (const MeshPart& part : topology.parts)
+    if (!part.triangles.empty() && part.material >= 0 && part.material < static_cast<int>(index.size()))
+      index[part.material] = 0;
   std::vector<int> texture_of_image(topology.textures.size(), -1);  // glTF texture of each topology texture
-  for (const Material& m : topology.materials) {
+  for (std::size_t i = 0; i < topology.materials.size(); ++i) {
+    if (index[i] < 0) continue;
+    index[i] = static_cast<int>(model.materials.size());
+    const Material& m = topology.materials[i];
     tinygltf::Material material;
     material.name = m.name;
     material.emissiveFactor = {0.0, 0.0, 0.0};  // tinygltf writes an empty array otherwise
@@ -165,6 +174,7 @@ void AddMaterials(const GltfScene& scene, BufferBuilder& buffers) {
     material.doubleSided = m.double_sided;
     model.materials.push_back(std::move(material));
   }
+  return index;
 }
 
 /// A morph target as a sparse accessor (count V, no bufferView: zero but at the stored vertices).
@@ -208,7 +218,7 @@ int AddSparseTarget(const GltfMorphTarget& target, float scale, float tolerance,
   return static_cast<int>(buffers.model().accessors.size()) - 1;
 }
 
-void AddMesh(const GltfScene& scene, BufferBuilder& buffers) {
+void AddMesh(const GltfScene& scene, const std::vector<int>& material_index, BufferBuilder& buffers) {
   tinygltf::Model& model = buffers.model();
   const MeshTopology& topology = scene.topology;
   const int vertices = static_cast<int>(scene.positions.cols());
@@ -218,9 +228,13 @@ void AddMesh(const GltfScene& scene, BufferBuilder& buffers) {
   std::map<std::string, int> attributes;
   attributes["POSITION"] = buffers.AddFloats(Flatten(scene.positions, scale), TINYGLTF_TYPE_VEC3, 3, "mesh.positions", kArrayBuffer);
   attributes["NORMAL"] = buffers.AddFloats(Flatten(normals, 1.0f), TINYGLTF_TYPE_VEC3, 3, "mesh.normals", kArrayBuffer);
+  auto material_of = [&](const MeshPart& part) {
+    return part.material >= 0 && part.material < static_cast<int>(material_index.size()) ? material_index[part.material]
+                                                                                          : -1;
+  };
   auto textured = [&](const MeshPart& part) {
-    return part.material >= 0 && part.material < static_cast<int>(model.materials.size()) &&
-           model.materials[part.material].pbrMetallicRoughness.baseColorTexture.index >= 0;
+    const int material = material_of(part);
+    return material >= 0 && model.materials[material].pbrMetallicRoughness.baseColorTexture.index >= 0;
   };
   if (topology.uvs.cols() == vertices && std::any_of(topology.parts.begin(), topology.parts.end(), textured)) {
     std::vector<float> uvs(2 * std::size_t(vertices));
@@ -264,7 +278,7 @@ void AddMesh(const GltfScene& scene, BufferBuilder& buffers) {
     // UVs only where the material samples a texture (elsewhere the validator calls them unused).
     if (!textured(part)) primitive.attributes.erase("TEXCOORD_0");
     primitive.indices = static_cast<int>(model.accessors.size()) - 1;
-    primitive.material = part.material;
+    primitive.material = material_of(part);
     primitive.mode = TINYGLTF_MODE_TRIANGLES;
     primitive.targets = targets;
     mesh.primitives.push_back(std::move(primitive));
@@ -353,8 +367,8 @@ std::vector<std::uint8_t> EncodeGlb(const GltfScene& scene) {
   model.asset.version = "2.0";
   model.asset.generator = scene.generator;
   BufferBuilder buffers(model);
-  AddMaterials(scene, buffers);
-  AddMesh(scene, buffers);
+  const std::vector<int> material_index = AddMaterials(scene, buffers);
+  AddMesh(scene, material_index, buffers);
   AddAnimation(scene, buffers);
 
   tinygltf::Node node;

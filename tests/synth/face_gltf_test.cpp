@@ -203,7 +203,7 @@ TEST(FaceGltfDataTest, ThePersonFaceCarriesItsTexturesAndFitsTheSizeTarget) {
   base::WriteFileAtomically(scratch / "person.glb", std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
   const render::GltfSummary summary = render::ReadGlbSummary(scratch / "person.glb");
   EXPECT_GE(summary.images, 1);
-  EXPECT_EQ(summary.materials, static_cast<int>(model.topology().materials.size()));
+  EXPECT_LE(summary.materials, static_cast<int>(model.topology().materials.size()));  // unused ones left out
   int textured = 0;
   for (bool t : summary.textured) textured += t;
   EXPECT_GE(textured, 1);
