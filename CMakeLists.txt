@@ -51,6 +51,7 @@ add_subdirectory(face)
 add_subdirectory(frontend)
 add_subdirectory(synth)
 add_subdirectory(tools)
+add_subdirectory(web)  # the browser viewer's script (Node.js, npm): target web_viewer
 if(VIAFACE_FUZZ)  # libFuzzer targets: tools/fuzz.sh configures a clang build with this on
   add_subdirectory(fuzz)
 endif()
