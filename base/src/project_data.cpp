@@ -3,15 +3,12 @@
 #include <system_error>
 
 namespace viaface::base {
-namespace {
 
 std::filesystem::path ExecutableDir() {
   std::error_code error;
   const auto self = std::filesystem::read_symlink("/proc/self/exe", error);
   return error ? std::filesystem::path() : self.parent_path();
 }
-
-}  // namespace
 
 std::filesystem::path ProjectDataDir() {
   const auto installed = ExecutableDir() / ".." / "share" / "viaface";

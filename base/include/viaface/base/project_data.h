@@ -6,6 +6,9 @@
 
 namespace viaface::base {
 
+/// The folder of the running executable (/proc/self/exe), or empty if it cannot be read.
+std::filesystem::path ExecutableDir();
+
 /// `../share/viaface` beside the running executable if it holds faces/ (an installed copy), else
 /// the source tree's data/ (compiled in).
 std::filesystem::path ProjectDataDir();
