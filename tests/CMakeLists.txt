@@ -3,6 +3,7 @@
 #   data      a suite named *DataTest reads the third-party data (VIAFACE_ASSETS = ../shared/data;
 #             VIAFACE_REQUIRE_ASSETS=1 turns its skip, when the data is absent, into a failure);
 #   cli       a test of cli_test (it runs the viaface binary);
+#   web       the browser viewer's node tests (tests/web/);
 #   fixtures  the steps that make the heavy fixtures (below);
 #   unit      everything else.
 # Heavy fixtures (simulated corpora, codexes, models) are made once per ctest run, not once per
@@ -66,3 +67,4 @@ add_subdirectory(face)
 add_subdirectory(frontend)
 add_subdirectory(synth)
 add_subdirectory(cli)
+add_subdirectory(web)

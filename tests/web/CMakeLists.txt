@@ -1,0 +1,45 @@
+# The browser viewer's tests, node scripts run by ctest (label `web`):
+#   web.fixture_glb    make_test_glb.mjs: a small talking head (glb) and its WAV
+#   web.fixture_page   web_viewer_page: the viewer page for them (render::FormatViewerHtml)
+#   web.validate_glb   validate_glb.mjs: the Khronos glTF validator reports 0 errors
+#   web.viewer         viewer_test.mjs: the page in headless Chromium (screenshots in
+#                      build/test-output/web/)
+# A missing prerequisite (Node.js, the npm packages, Chromium) skips them, or fails them when
+# VIAFACE_REQUIRE_ASSETS=1 (CI). When the exporter lands, the fixture steps become `viaface`
+# runs and these tests read its files: change the two fixture commands, not the tests.
+set(web_fixtures ${VIAFACE_TEST_FIXTURES}/web)
+set(web_output ${CMAKE_BINARY_DIR}/test-output/web)
+set(here ${CMAKE_CURRENT_SOURCE_DIR})
+
+add_executable(web_viewer_page web_viewer_page.cpp)
+target_link_libraries(web_viewer_page PRIVATE render)
+
+if(NOT VIAFACE_NODE)
+  set(skip sh -c "echo 'SKIPPED: Node.js not found at configure time (tools/setup.sh web installs it)'; \
+[ -n \"$VIAFACE_REQUIRE_ASSETS\" ] && [ \"$VIAFACE_REQUIRE_ASSETS\" != 0 ] && exit 1; exit 77")
+  foreach(name fixture_glb fixture_page validate_glb viewer)
+    add_test(NAME web.${name} COMMAND ${skip})
+    set_tests_properties(web.${name} PROPERTIES LABELS web SKIP_RETURN_CODE 77)
+  endforeach()
+  return()
+endif()
+
+add_test(NAME web.fixture_glb COMMAND ${VIAFACE_NODE} ${here}/make_test_glb.mjs ${web_fixtures})
+set_tests_properties(web.fixture_glb PROPERTIES LABELS fixtures
+                     FIXTURES_REQUIRED fixtures_cleared FIXTURES_SETUP web_glb)
+add_test(NAME web.fixture_page
+         COMMAND web_viewer_page ${web_fixtures}/test.glb ${web_fixtures}/test.wav "viaface test head"
+                 ${web_fixtures}/test.html)
+set_tests_properties(web.fixture_page PROPERTIES LABELS fixtures
+                     FIXTURES_REQUIRED web_glb FIXTURES_SETUP web_page)
+
+set(node_env "VIAFACE_NODE_MODULES=${VIAFACE_NODE_MODULES}")
+add_test(NAME web.validate_glb COMMAND ${VIAFACE_NODE} ${here}/validate_glb.mjs ${web_fixtures}/test.glb)
+set_tests_properties(web.validate_glb PROPERTIES LABELS web FIXTURES_REQUIRED web_glb
+                     SKIP_RETURN_CODE 77 TIMEOUT 120 ENVIRONMENT "${node_env}")
+# Rest and open-vowel times of make_test_glb.mjs.
+add_test(NAME web.viewer
+         COMMAND ${VIAFACE_NODE} ${here}/viewer_test.mjs ${web_fixtures}/test.html
+                 --rest 0.2 --open 1.0 --screenshots ${web_output})
+set_tests_properties(web.viewer PROPERTIES LABELS web FIXTURES_REQUIRED web_page
+                     SKIP_RETURN_CODE 77 TIMEOUT 180 ENVIRONMENT "${node_env}")
