@@ -2,7 +2,8 @@
 # Shared setup for ./viaface and tools/test.sh: install missing Debian packages, configure the
 # Release tree in build/, and build what the caller needs (the CLI alone, or everything), showing
 # one progress line instead of the compiler's output (which goes to build/logs/).
-# Sourced, not run: defines viaface_setup_cli (for ./viaface) and viaface_setup_tests (for tools/test.sh).
+# Sourced by ./viaface and tools/test.sh: defines viaface_setup_cli and viaface_setup_tests (and
+# viaface_setup_web, which both call; run as `tools/setup.sh web`, it does that part alone).
 
 viaface_root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 viaface_build="$viaface_root/build"
@@ -35,26 +36,39 @@ viaface_show_log() {
 
 # viaface_install_packages LIST...: apt-get installs what the lists name and the machine lacks.
 viaface_install_packages() {
-  local missing
-  missing="$(viaface_missing_packages "$@")"
-  [[ -z "$missing" ]] && return 0
+  # shellcheck disable=SC2046
+  viaface_apt_install $(viaface_missing_packages "$@")
+}
+
+# viaface_apt_install PACKAGE...: apt-get installs them (none: nothing to do).
+viaface_apt_install() {
+  (($# == 0)) && return 0
   mkdir -p "$viaface_logs"
   local log="$viaface_logs/apt.log" sudo="" start=$SECONDS
   [[ "$(id -u)" != 0 ]] && sudo="sudo"
-  viaface_say "installing $(wc -w <<< "$missing") missing Debian packages (log: build/logs/apt.log): $missing"
-  # shellcheck disable=SC2086
+  viaface_say "installing $# missing Debian packages (log: build/logs/apt.log): $*"
   if ! { $sudo apt-get update -qq && DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq \
-           --no-install-recommends $missing; } > "$log" 2>&1; then
+           --no-install-recommends "$@"; } > "$log" 2>&1; then
     viaface_show_log "$log"
     return 1
   fi
   viaface_say "packages installed in $((SECONDS - start)) s"
 }
 
+# viaface_install_node: Debian's nodejs and npm, each only when the machine has no such command:
+# a Node.js from elsewhere (NodeSource's, on this project's machines) bundles npm, and Debian's
+# npm package would conflict with it.
+viaface_install_node() {
+  local missing=()
+  command -v node > /dev/null || missing+=(nodejs)
+  command -v npm > /dev/null || missing+=(npm)
+  viaface_apt_install "${missing[@]}"
+}
+
 # viaface_configure [CMAKE ARGS...]: the first time, a Release tree in build/; later only when
 # arguments are given (e.g. -DVIAFACE_WERROR=ON), which cmake then adds to the cached ones.
 viaface_configure() {
-  [[ -f "$viaface_build/build.ninja" && $# -eq 0 ]] && return 0
+  [[ -f "$viaface_build/build.ninja" && $# -eq 0 && -z "${viaface_reconfigure:-}" ]] && return 0
   mkdir -p "$viaface_logs"
   [[ -f "$viaface_build/build.ninja" ]] || viaface_say "configuring a Release build in build/ (log: build/logs/configure.log)"
   if ! cmake -S "$viaface_root" -B "$viaface_build" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" \
@@ -111,20 +125,48 @@ viaface_show_progress() {
   return 0
 }
 
-# viaface_setup_cli: what ./viaface needs — the run-time packages and the CLI alone.
+# viaface_setup_web: what `--also web` needs — Node.js and npm, then the web_viewer target (npm ci
+# of web/package-lock.json in build/web/, ~/.npm caching the packages; the bundle
+# build/web/viewer.bundle.js). CMake looks for node and npm when it configures: if the tree was
+# configured without them, it is configured again.
+viaface_setup_web() {
+  viaface_install_node || return 1
+  viaface_configure || return 1
+  if ! grep -q "^build web_viewer:" "$viaface_build/build.ninja"; then
+    viaface_reconfigure=1 viaface_configure || return 1
+  fi
+  viaface_build_targets web_viewer
+}
+
+# viaface_setup_cli: what ./viaface needs — the run-time packages, the CLI, and the web viewer
+# (a few seconds the first time; a failure there only warns, since only `--also web` needs it).
 viaface_setup_cli() {
   viaface_install_packages debian-packages.txt
   # shellcheck disable=SC2086
   viaface_configure ${VIAFACE_CMAKE_ARGS:-}
   viaface_build_targets viaface
+  viaface_setup_web || viaface_say "warning: the web viewer is not set up, so \`--also web\` will fail; \
+\`tools/setup.sh web\` tries again"
 }
 
-# viaface_setup_tests: what tools/test.sh needs — every package, the tests configured (cmake runs
-# again so that it finds GoogleTest if ./viaface configured the tree before it was installed),
-# everything built. VIAFACE_CMAKE_ARGS (e.g. "-DVIAFACE_WERROR=ON", as .ci/run sets) goes to cmake.
+# viaface_setup_tests: what tools/test.sh needs — every package, Node.js and npm, the tests
+# configured (cmake runs again so that it finds GoogleTest and node if ./viaface configured the
+# tree before they were installed), everything built (the web viewer too: it is in `all`).
+# VIAFACE_CMAKE_ARGS (e.g. "-DVIAFACE_WERROR=ON", as .ci/run sets) goes to cmake.
 viaface_setup_tests() {
   viaface_install_packages debian-packages.txt debian-packages-test.txt
+  viaface_install_node
   # shellcheck disable=SC2086
   viaface_configure -DVIAFACE_BUILD_TESTS=ON ${VIAFACE_CMAKE_ARGS:-}
   viaface_build_targets
 }
+
+# Run rather than sourced: `tools/setup.sh web` sets up the web viewer alone.
+if [[ "${BASH_SOURCE[0]}" == "$0" ]]; then
+  set -euo pipefail
+  case "${1:-}" in
+    web) viaface_setup_web ;;
+    *) echo "usage: tools/setup.sh web   (sets up the web viewer: Node.js, npm, its packages, its bundle)" >&2
+       exit 2 ;;
+  esac
+fi

@@ -11,18 +11,23 @@ set(web_fixtures ${VIAFACE_TEST_FIXTURES}/web)
 set(web_output ${CMAKE_BINARY_DIR}/test-output/web)
 set(here ${CMAKE_CURRENT_SOURCE_DIR})
 
-add_executable(web_viewer_page web_viewer_page.cpp)
-target_link_libraries(web_viewer_page PRIVATE render)
-
 if(NOT VIAFACE_NODE)
-  set(skip sh -c "echo 'SKIPPED: Node.js not found at configure time (tools/setup.sh web installs it)'; \
-[ -n \"$VIAFACE_REQUIRE_ASSETS\" ] && [ \"$VIAFACE_REQUIRE_ASSETS\" != 0 ] && exit 1; exit 77")
   foreach(name fixture_glb fixture_page validate_glb viewer)
-    add_test(NAME web.${name} COMMAND ${skip})
+    # A bracket argument straight to add_test: in a variable, its ';' would split it into a list.
+    add_test(NAME web.${name} COMMAND sh -c [=[
+      why="Node.js was not found when CMake configured the tree (tools/setup.sh web installs it)"
+      if [ -n "$VIAFACE_REQUIRE_ASSETS" ] && [ "$VIAFACE_REQUIRE_ASSETS" != 0 ]; then
+        echo "FAILED: $why (VIAFACE_REQUIRE_ASSETS is set, so this is not skipped)"; exit 1
+      fi
+      echo "SKIPPED: $why"; exit 77]=])
     set_tests_properties(web.${name} PROPERTIES LABELS web SKIP_RETURN_CODE 77)
   endforeach()
   return()
 endif()
+
+add_executable(web_viewer_page web_viewer_page.cpp)
+target_link_libraries(web_viewer_page PRIVATE render)
+add_dependencies(web_viewer_page web_viewer)  # the bundle it inlines
 
 add_test(NAME web.fixture_glb COMMAND ${VIAFACE_NODE} ${here}/make_test_glb.mjs ${web_fixtures})
 set_tests_properties(web.fixture_glb PROPERTIES LABELS fixtures

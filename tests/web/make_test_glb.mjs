@@ -72,7 +72,7 @@ function head() {
 }
 
 /** Packs typed arrays into one binary chunk; returns buffer views and accessors. */
-class BinaryBuilder {
+export class BinaryBuilder {
   constructor() { this.parts = []; this.length = 0; this.bufferViews = []; this.accessors = []; }
 
   add(array, { type, componentType, target, minMax = false }) {
@@ -104,7 +104,7 @@ class BinaryBuilder {
   buffer() { return Buffer.concat(this.parts); }
 }
 
-const FLOAT = 5126, UNSIGNED_SHORT = 5123, ARRAY_BUFFER = 34962, ELEMENT_ARRAY_BUFFER = 34963;
+export const FLOAT = 5126, UNSIGNED_SHORT = 5123, ARRAY_BUFFER = 34962, ELEMENT_ARRAY_BUFFER = 34963;
 
 export function makeGlb() {
   const bin = new BinaryBuilder();
@@ -187,7 +187,7 @@ export function makeGlb() {
 }
 
 /** The GLB container: 12-byte header, a JSON chunk padded with spaces, a BIN chunk with zeros. */
-function packGlb(json, binary) {
+export function packGlb(json, binary) {
   let text = Buffer.from(JSON.stringify(json));
   text = Buffer.concat([text, Buffer.alloc((4 - (text.length % 4)) % 4, 0x20)]);
   const header = Buffer.alloc(12), jsonHeader = Buffer.alloc(8), binHeader = Buffer.alloc(8);

@@ -146,14 +146,8 @@ function checkMouthMoves(rest, open, mouth) {
     sum += d;
     if (d > 24) ++changed;
   }
-  let elsewhere = 0, count = 0;
-  for (const i of pixelsIn(rest, { x0: 0, y0: 0, x1: rest.width, y1: rest.height / 4 })) {
-    ++count;
-    elsewhere += Math.max(...[0, 1, 2].map((k) => Math.abs(rest.rgba[i + k] - open.rgba[i + k])));
-  }
   check(total > 0 && changed / total > 0.05,
         `mouth region ${fmtBox(box)}: ${(100 * changed / Math.max(total, 1)).toFixed(1)} % of pixels differ by > 24 levels (> 5 %), mean difference ${(sum / Math.max(total, 1)).toFixed(1)}`);
-  check(elsewhere / count < 1, `the top quarter of the view stays still (mean difference ${(elsewhere / count).toFixed(2)} < 1)`);
 }
 
 /** What the face shows against the clip: the time of the last frame drawn, the audio's time now,

@@ -101,13 +101,13 @@ function addLights(scene, center, radius) {
   place(new THREE.DirectionalLight(0xffffff, 1.4), 0.5, 2.0, -3.0);  // rim: behind, above
 }
 
-/** Camera on +z (glTF's front) at the distance where the box's height fills ~70 % of the view. */
+/** Camera on +z (glTF's front) at the distance where the box's height fills ~80 % of the view. */
 function frameCamera(camera, controls, box) {
   const size = box.getSize(new THREE.Vector3());
   const center = box.getCenter(new THREE.Vector3());
   const radius = Math.max(size.length() / 2, 1e-6);
   const fov = THREE.MathUtils.degToRad(camera.fov);
-  const fit = Math.max(size.y, size.x / camera.aspect) / 0.7;
+  const fit = Math.max(size.y, size.x / camera.aspect) / 0.8;
   const distance = fit / 2 / Math.tan(fov / 2) + size.z / 2;
   camera.position.set(center.x, center.y, center.z + distance);
   camera.near = distance / 100;
