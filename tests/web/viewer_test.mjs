@@ -59,11 +59,14 @@ try {
   const problems = [];
   page.on('console', (m) => { if (m.type() === 'error') problems.push(`console error: ${m.text()}`); });
   page.on('pageerror', (e) => problems.push(`page error: ${e.message}`));
+  // Self-contained: the page itself is the one file read; data: and blob: URLs are its own bytes.
+  const pageHref = pathToFileURL(page_file).href;
   page.on('request', (r) => {
-    if (!/^(file|data|blob):/.test(r.url())) problems.push(`network request: ${r.url()}`);
+    const href = r.url().replace(/#.*/, '');
+    if (href !== pageHref && !/^(data|blob):/.test(href)) problems.push(`request for ${r.url()}`);
   });
 
-  const url = `${pathToFileURL(page_file).href}#t=${restTime}&paused`;
+  const url = `${pageHref}#t=${restTime}&paused`;
   const loadStart = performance.now();
   await page.goto(url, { waitUntil: 'load' });
   const info = await page.evaluate(async () => {
@@ -80,6 +83,10 @@ try {
   check(info.frame > 0 && Math.abs(info.audioDuration - info.duration) <= info.frame + 1e-6,
         `audio.duration ${info.audioDuration.toFixed(4)} s = animation ${info.duration.toFixed(4)} s within one frame (${info.frame.toFixed(4)} s)`);
   check(Math.abs(info.currentTime - restTime) < 1e-3 && info.paused, `#t=${restTime}&paused shows that time, paused`);
+  await page.evaluate((t) => { window.location.hash = `#t=${t}&paused`; }, openTime);
+  const followed = await page.waitForFunction((t) => Math.abs(window.viafaceViewer.shownTime() - t) < 1e-3, openTime,
+                                              { timeout: 10000 }).then(() => true, () => false);
+  check(followed, `a new hash #t=${openTime} moves the face there`);
 
   fs.mkdirSync(values.screenshots, { recursive: true });
   const shoot = async (t, name) => {
@@ -95,7 +102,7 @@ try {
   checkFaceOnScreen(rest, info.face, info.background);
   checkMouthMoves(rest, open, info.mouth);
   await checkControls(page, info.duration);
-  check(problems.length === 0, `no console error, page error or network request${problems.length ? ':\n  ' + problems.join('\n  ') : ''}`);
+  check(problems.length === 0, `no console error, page error or request for another file${problems.length ? ':\n  ' + problems.join('\n  ') : ''}`);
 } finally {
   await context.close();
   fs.rmSync(userDataDir, { recursive: true, force: true });

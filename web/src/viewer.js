@@ -277,9 +277,13 @@ async function start() {
     return shownTime;
   };
 
-  const hash = parseHash(window.location.hash);
-  if (hash.t !== null) await seek(hash.t);
-  if (hash.play) toggle();
+  const followHash = async () => {
+    const hash = parseHash(window.location.hash);
+    if (hash.t !== null) await seek(hash.t);
+    if (hash.play) toggle();
+  };
+  window.addEventListener('hashchange', followHash);
+  await followHash();
   await seek(audio.currentTime);
   const canvas = renderer.domElement;
   return {
