@@ -14,7 +14,8 @@ add_executable(viaface
   command_bench_codex.cpp
   command_say.cpp
   command_acoustics.cpp
-  command_export.cpp)
+  command_export.cpp
+  export_options.cpp)
 target_link_libraries(viaface PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)
 # CLI11 2.1 is header-only and costs ~9 s of compiler time in every file that includes it (its

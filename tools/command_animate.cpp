@@ -100,7 +100,8 @@ struct AnimateArgs {
   std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output, view = "0,0";
   std::string background = "#7a808a", assets, skin, hair;
   std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
-  std::vector<std::string> head_markers, ignore_markers;
+  std::vector<std::string> head_markers, ignore_markers, also;
+  MotionExportArgs exports;
   double fps = 60.0, audio_tolerance_s = 0.5, still_s = -1.0;
   int samples = 0, crf = 20;  // samples 0: 4 for a still, 1 for a movie
   std::string preset = "veryfast";
@@ -139,7 +140,13 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
     throw UsageError("--audio face needs --markers: the face-to-acoustics model reads marker tracks, not via-point "
                      "streams (decode one with `viaface viapoint decode F.vpt -o F.csv` and animate that)");
   if (!face_audio && !args.acoustic_model.empty()) throw UsageError("--acoustic-model goes with --audio face");
-  if (!face_audio && !args.labels.empty()) throw UsageError("--labels goes with --audio face");
+  options.exports = ParseExports(args.also, args.output, args.exports, args.assets);
+  for (const auto& kind : args.also)
+    if (!synth::AddMotionExport(options.exports, kind))
+      throw UsageError("--also '" + kind + "': expected a comma-separated list of " + synth::kMotionExportNames);
+  if (options.exports.any() && args.still_s >= 0.0) throw UsageError("--also makes exports of a movie, not of a --still");
+  if (!face_audio && !options.exports.visemes && !args.labels.empty())
+    throw UsageError("--labels goes with --audio face or --also visemes");
 
   std::optional<face::FaceModel> loaded;
   std::optional<synth::FaceDrive> prepared;
@@ -188,6 +195,16 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
                                     labels.words);
   }
 
+  if (!args.labels.empty() && options.exports.visemes) {
+    synth::LabelSegments labels = synth::ReadLabelSegments(args.labels);
+    // Labels are on the recording's clock; the movie starts at the track's first frame.
+    const double start = track ? track->start_time_s : 0.0;
+    for (auto* tier : {&labels.phones, &labels.words})
+      for (auto& segment : *tier) segment.start_s -= start, segment.end_s -= start;
+    options.phones = std::move(labels.phones);
+    options.words = std::move(labels.words);
+  }
+  WarnAboutExports(synth::CheckMotionExports(options.exports, !options.phones.empty()), global);
   Progress progress("animate", global.quiet);
   options.progress = [&](int done, int total) { progress.Update(done, total); };
   synth::AnimateSummary summary;
@@ -212,6 +229,7 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
                                                : "voiced where the predicted log RMS is within 20 dB of its 95th percentile");
     std::fprintf(stderr, "\n");
   }
+  ReportExports(summary.exports, global);
 }
 
 }  // namespace animate_command
@@ -226,6 +244,8 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                                  "-o lips.mp4\n"
                                  "         viaface animate --markers take1.csv --no-audio --still 1.2 -o frame.png\n"
                                  "         viaface animate --viapoints take1.vpt --audio take1.wav -o decoded.mp4\n"
+                                 "         viaface animate --markers take1.csv --audio take1.wav --labels take1.TextGrid "
+                                 "--also arkit,visemes,glb,web -o take1.mp4\n"
                                  "Speech from the markers alone (the face-to-acoustics model; default: the cached English\n"
                                  "model of the face, trained on first use):\n"
                                  "         viaface animate --markers take1.csv --audio face -o take1-face.mp4\n"
@@ -243,9 +263,17 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
                   "With --audio face: the face-to-acoustics model (.acm; default: the cached default English model "
                   "of the face)");
   cmd->add_option("--labels", args->labels,
-                  "With --audio face: phone (and word) labels on the markers' clock (TextGrid, .lab, .json) for "
-                  "voicing and F0; without them, voiced where the predicted loudness is high");
+                  "Phone (and word) labels on the markers' clock (TextGrid, .lab, .json): with --audio face for "
+                  "voicing and F0 (without them, voiced where the predicted loudness is high); with --also visemes "
+                  "the phones of the viseme tracks");
   cmd->add_flag("--no-audio", args->no_audio, "Make a silent movie");
+  cmd->add_option("--also", args->also,
+                  "Exports beside the movie, made from the motion it shows: arkit (OUT.arkit.csv as Live Link Face "
+                  "writes it, OUT.arkit.json), visemes (needs --labels: OUT.oculus.csv, OUT.azure.json, OUT.polly.jsonl, "
+                  "OUT.rhubarb.tsv, OUT.rhubarb.json), glb (OUT.glb, glTF 2.0, the audio beside as OUT.wav), web "
+                  "(OUT.html, a self-contained three.js player)")
+      ->delimiter(',');
+  AddExportOptions(*cmd, args->exports);
   auto* face = cmd->add_option("--face", args->face,
                                "Face: auto, builtin, person, ict, makehuman, or a .vfm model file (with --viapoints and a "
                                "coefficient stream: the stream's own face by default)")

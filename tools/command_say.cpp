@@ -37,6 +37,7 @@ struct SayArgs {
   std::string text, text_file, output = "say.mp4", audio = "tts", lang = "auto", face = "auto", codex;
   std::string head = "natural", size, aspect, phone_map, preset = "veryfast", acoustic_model = "default", assets, skin, hair;
   std::vector<std::string> also;
+  MotionExportArgs exports;
   double rate = 1.0, fps = 60.0;
   int crf = 20, chunk_words = 40;
   bool explain = false;
@@ -53,16 +54,19 @@ std::string ReadText(const std::string& path) {
   return s.str();
 }
 
-// OUT.mp4 → OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt.
+// OUT.mp4 → OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt; the motion exports are left to ParseExports.
 synth::SayAlso SideFiles(const std::vector<std::string>& also, const std::filesystem::path& output) {
   synth::SayAlso files;
+  synth::MotionExports exports;
   for (const auto& kind : also) {
     std::filesystem::path p = output;
     if (kind == "wav") files.wav = p.replace_extension(".wav");
     else if (kind == "csv") files.csv = p.replace_extension(".csv");
     else if (kind == "textgrid") files.textgrid = p.replace_extension(".TextGrid");
     else if (kind == "vpt") files.vpt = p.replace_extension(".vpt");
-    else throw UsageError("--also '" + kind + "': expected a comma-separated list of wav, csv, textgrid, vpt");
+    else if (!synth::AddMotionExport(exports, kind))
+      throw UsageError("--also '" + kind + "': expected a comma-separated list of wav, csv, textgrid, vpt, " +
+                       synth::kMotionExportNames);
   }
   return files;
 }
@@ -152,6 +156,9 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
   }
   synth::SayOptions options = MakeOptions(args, language);
   options.also = also;
+  options.exports = ParseExports(args.also, output, args.exports, args.assets);
+  options.exports.audio_beside = also.wav;
+  if (audio == synth::SayAudio::kNone) options.exports.audio_beside.clear();
 
   const face::FaceModel model = face::FaceModel::Load(face::ResolveFaceModel(args.face, CatalogOptions(args.assets, args.skin, args.hair)));
   std::string codex_name;
@@ -162,6 +169,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
     options.acoustic_model = &*acoustic_model;
   }
 
+  WarnAboutExports(synth::CheckMotionExports(options.exports, true), global);
   Progress progress("say", global.quiet);
   options.progress = [&](const synth::SayProgress& p) { progress.Update(p.frames_done, p.frames_total, ChunkText(p)); };
   synth::SaySummary summary;
@@ -187,6 +195,7 @@ void RunSay(const SayArgs& args, const GlobalOptions& global) {
     for (const auto* p : {&also.wav, &also.csv, &also.textgrid, &also.vpt})
       if (!p->empty()) std::fprintf(stderr, "viaface: wrote %s\n", p->c_str());
   }
+  ReportExports(summary.exports, global);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -240,6 +249,7 @@ double CurrentRssMiB() {
 struct BenchSayArgs {
   std::vector<std::string> faces{"builtin", "ict"};
   std::string size = "640x480", preset = "veryfast", codex, audio = "tts", framing = "head";
+  std::vector<std::string> also;  // motion exports to make too (arkit, visemes, glb, web)
   double fps = 60.0;
   int words = 0;
 };
@@ -264,16 +274,22 @@ BenchRun TimeSay(const face::FaceModel& model, const codex::Codex& codex, const 
       if (run.rss_early_mib == 0 && p.frames_done * 10 >= p.frames_total) run.rss_early_mib = rss;
     }
   };
+  options.exports.stem = std::filesystem::path(movie).replace_extension();
+  auto remove_outputs = [&] {
+    std::filesystem::remove(movie);
+    for (const auto& file : options.exports.Files(true)) std::filesystem::remove(file);
+  };
   const auto start = std::chrono::steady_clock::now();
   try {
     run.summary = synth::SayToMovie(model, codex, codex_name, text, movie, options);
   } catch (...) {
-    std::filesystem::remove(movie);
+    remove_outputs();
     throw;
   }
   run.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.Done();
-  std::filesystem::remove(movie);
+  remove_outputs();
+  if (!run.summary.exports.errors.empty()) throw InputError("bench say", "exports", run.summary.exports.errors.front());
   return run;
 }
 
@@ -285,6 +301,10 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
   say.audio = args.audio;
   say.look.framing = args.framing;
   synth::SayOptions options = MakeOptions(say, frontend::Language::kEnglish);
+  for (const auto& kind : args.also)
+    if (!synth::AddMotionExport(options.exports, kind))
+      throw UsageError("--also '" + kind + "': expected a comma-separated list of " + synth::kMotionExportNames);
+  if (options.exports.any()) options.exports.assets = face::FindAssetsDir("");
   std::string codex_name;
   const codex::Codex codex = LoadCodex(args.codex, frontend::Language::kEnglish, global.quiet, &codex_name);
   std::optional<acoustics::FaceAcousticModel> acoustic_model;
@@ -293,12 +313,14 @@ void RunBenchSay(const BenchSayArgs& args, const GlobalOptions& global) {
     options.acoustic_model = &*acoustic_model;
   }
   std::printf("machine: %s\n", MachineDescription().c_str());
-  std::printf("say: %dx%d, %g fps, x264 %s, audio %s, codex %s\n", options.render.width, options.render.height,
-              args.fps, args.preset.c_str(),
+  std::string exports;
+  for (const auto& kind : args.also) exports += (exports.empty() ? "" : ",") + kind;
+  std::printf("say: %dx%d, %g fps, x264 %s, audio %s, codex %s, exports %s\n", options.render.width,
+              options.render.height, args.fps, args.preset.c_str(),
               options.audio == synth::SayAudio::kTts    ? "tts (flite)"
               : options.audio == synth::SayAudio::kFace ? "face (the default acoustic model)"
                                                         : "none",
-              codex_name.c_str());
+              codex_name.c_str(), exports.empty() ? "none" : exports.c_str());
   std::printf("%-10s %10s %10s %10s %12s %14s\n", "face", "speech s", "wall s", "x real", "frames/s", "peak RSS MiB");
   std::fflush(stdout);
   std::optional<face::FaceModel> first_model;
@@ -341,6 +363,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
       "Examples: viaface say \"The birch canoe slid on the smooth planks.\"\n"
       "          viaface say --lang ja \"mukashi mukashi aru tokoro ni\" -o momotaro.mp4\n"
       "          viaface say --text-file story.txt --also wav,csv,textgrid,vpt --explain -o story.mp4\n"
+      "          viaface say \"Hello there.\" --also arkit,visemes,glb,web -o hello.mp4   (open hello.html)\n"
       "          viaface say --audio face \"Leaves turn brown and yellow in the fall.\" -o face.mp4\n"
       "          viaface say --framing mouth --aspect 16:9 --head fixed \"Bob bought a big bag.\" -o lips.mp4\n"
       "The first use builds the default corpus and codex of the language (about a minute; cached).");
@@ -380,8 +403,12 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
   AddPersonOptions(*cmd, args->skin, args->hair);
   cmd->add_option("--also", args->also,
                   "Side files beside the movie (OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt): wav (the speech, 16-bit), "
-                  "csv (face markers, mm, head fixed), textgrid (phones and words), vpt (the via points)")
+                  "csv (face markers, mm, head fixed), textgrid (phones and words), vpt (the via points); and the "
+                  "exports: arkit (OUT.arkit.csv as Live Link Face writes it, OUT.arkit.json), visemes (OUT.oculus.csv, "
+                  "OUT.azure.json, OUT.polly.jsonl, OUT.rhubarb.tsv, OUT.rhubarb.json), glb (OUT.glb, glTF 2.0 with the "
+                  "audio beside as OUT.wav), web (OUT.html, a self-contained three.js player)")
       ->delimiter(',');
+  AddExportOptions(*cmd, args->exports);
   cmd->add_flag("--explain", args->explain,
                 "Print each phone's unit on stdout: context, back-off level, source utterance, costs");
   cmd->add_option("--phone-map", args->phone_map,
@@ -416,6 +443,9 @@ void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global) {
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
   cmd->add_option("--codex", args->codex, "Codex file (default: the built-in English codex)");
+  cmd->add_option("--also", args->also,
+                  "Motion exports to make with each movie, as say --also: arkit, visemes, glb, web (timed with it)")
+      ->delimiter(',');
   cmd->add_option("--audio", args->audio, "tts, face or none (as for say)")->capture_default_str();
   cmd->add_option("--size", args->size, "Frame size WxH")->capture_default_str();
   cmd->add_option("--framing", args->framing, "Camera: head, shoulders or mouth (as for say)")->capture_default_str();

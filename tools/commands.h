@@ -9,6 +9,7 @@
 #include "viaface/face/face_catalog.h"
 #include "viaface/synth/eye_motion.h"
 #include "viaface/synth/framing.h"
+#include "viaface/synth/motion_exports.h"
 
 namespace viaface::tools {
 
@@ -70,5 +71,22 @@ struct Look {
   std::uint64_t seed = synth::kDefaultSeed;
 };
 Look ParseLook(const LookArgs& args);
+
+/// The options of the motion exports (--also arkit, visemes, glb, web), shared by say and animate
+/// (export_options.cpp).
+struct MotionExportArgs {
+  std::string arkit_rig = "makehuman", morphs = "pca";
+};
+void AddExportOptions(CLI::App& command, MotionExportArgs& args);
+/// The exports of `kinds` (names AddMotionExport does not know are left for the caller) beside
+/// `output`, with the rig's data from --assets (FindAssetsDir). UsageError for a bad --arkit-rig
+/// or --morphs.
+synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const std::filesystem::path& output,
+                                  const MotionExportArgs& args, const std::string& assets);
+/// Before the run: one line on stderr for each export that will fail (the movie is made anyway).
+void WarnAboutExports(const std::vector<std::string>& problems, const GlobalOptions& global);
+/// After the run: the files written, and each failed export as an error line, which makes the
+/// exit code 1 (the movie and the other files stay).
+void ReportExports(const synth::ExportOutcome& outcome, const GlobalOptions& global);
 
 }  // namespace viaface::tools

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
 #include <numbers>
 #include <set>
 
@@ -16,6 +17,7 @@
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/png_io.h"
 #include "viaface/synth/face_acoustics.h"
+#include "viaface/synth/face_motion.h"
 
 namespace viaface::synth {
 namespace {
@@ -113,7 +115,9 @@ face::RenderExtras FaceFrameRenderer::Extras(double time_s, const Eigen::Matrix4
 const render::Image& FaceFrameRenderer::Render(const Eigen::VectorXd& face_markers, const Eigen::Matrix4f& head_pose,
                                                double time_s) {
   const Eigen::VectorXd shape = Shape(face_markers);
-  return renderer_.Render(model_.RenderPositions(shape, Extras(time_s, head_pose)), head_pose);
+  const face::RenderExtras extras = Extras(time_s, head_pose);
+  if (recorder_ != nullptr) recorder_->AddFrame(face_markers, coeffs_, head_pose, extras);
+  return renderer_.Render(model_.RenderPositions(shape, extras), head_pose);
 }
 
 const render::Image& FaceFrameRenderer::RenderShape(const Eigen::VectorXd& shape, const face::RenderExtras& extras,
@@ -278,6 +282,11 @@ AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& dri
   render::MovieWriter writer(output, movie);
 
   FaceFrameRenderer faces(model, FaceFrameOptionsOf(options));
+  std::optional<FaceMotionRecorder> recorder;
+  if (options.exports.any()) {
+    recorder.emplace(model, drive.fps);
+    faces.RecordInto(&*recorder);
+  }
   std::size_t audio_written = 0;
   for (int f = 0; f < summary.frames; ++f) {
     writer.AddFrame(faces.Render(drive.face_markers.row(f).transpose(), drive.head_pose[f], f / drive.fps));
@@ -292,6 +301,13 @@ AnimateSummary AnimateToMovie(const face::FaceModel& model, const FaceDrive& dri
   if (has_audio && audio_written < audio.samples.size())
     writer.AddAudio(audio.samples.data() + audio_written, audio.samples.size() - audio_written);
   writer.Finish();
+  if (recorder) {
+    FaceMotion motion = recorder->Finish();
+    motion.phones = options.phones;
+    motion.words = options.words;
+    if (has_audio && (options.exports.glb || options.exports.web)) motion.audio = std::move(audio);
+    summary.exports = WriteMotionExports(options.exports, model, motion);
+  }
   return summary;
 }
 

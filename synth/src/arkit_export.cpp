@@ -165,7 +165,10 @@ std::string LiveLinkTimecode(int frame, double fps) {
 
 std::string LiveLinkCsvHeader() {
   std::string header = "Timecode,BlendShapeCount";
-  for (const auto& name : face::ArkitShapeNames()) header += "," + face::LiveLinkColumnName(name);
+  for (const auto& name : face::ArkitShapeNames()) {
+    header += ',';  // two appends, not "," + name: GCC 12's -Wrestrict misfires on that temporary
+    header += face::LiveLinkColumnName(name);
+  }
   for (const char* column : kRotationColumns) header += std::string(",") + column;
   return header;
 }

@@ -5,6 +5,8 @@
 #include <cstdio>
 
 #include "viaface/base/error.h"
+#include "viaface/base/project_data.h"
+#include "viaface/face/blendshape_rig.h"
 
 namespace viaface::synth {
 namespace {
@@ -125,6 +127,53 @@ std::vector<std::uint8_t> FaceMotionGlbArkit(const ArkitMeshMorphs& rig, const E
   for (std::size_t t = 0; t < rig.names.size(); ++t) scene.morphs.push_back({rig.names[t], rig.deltas[t]});
   scene.animation.weights = weights.cast<float>();
   return render::EncodeGlb(scene);
+}
+
+ArkitMeshMorphs ArkitMeshMorphsOfRig(const face::ArkitRig& rig, const std::filesystem::path& assets_dir) {
+  const face::PostureRecipe recipe =
+      face::ReadPostureRecipe(base::ProjectDataDir() / "faces" / rig.name / "recipe.json");
+  face::RigFaceSummary summary;
+  const face::FaceModelSource source = face::BuildRigFace(recipe, assets_dir, &summary);
+  const auto& kept = summary.base_vertex_of;  // model vertex → base-mesh vertex
+  const int n = static_cast<int>(kept.size());
+  const int derived = source.derived.count();
+  ArkitMeshMorphs morphs;
+  morphs.name = rig.name;
+  morphs.topology = source.topology;
+  // Model vertices from the rig's base mesh, derived rows (seam copies, proxies) riding on them.
+  auto with_derived = [&](const Eigen::Matrix3Xd& model) {
+    Eigen::Matrix3Xf all(3, n + derived);
+    all.leftCols(n) = model.cast<float>();
+    if (derived > 0) {
+      Eigen::Matrix3Xd rows = (source.derived.weights * model.transpose()).transpose();
+      all.rightCols(derived) = rows.cast<float>();
+    }
+    return all;
+  };
+  Eigen::Matrix3Xd rest(3, n);
+  for (int v = 0; v < n; ++v) rest.col(v) = rig.mesh.base.positions.col(kept[v]);
+  morphs.positions = with_derived(rest);
+  if (derived > 0 && source.derived.offsets.cols() == derived) morphs.positions.rightCols(derived) += source.derived.offsets.cast<float>();
+  std::vector<int> model_of(rig.mesh.base.positions.cols(), -1);
+  for (int v = 0; v < n; ++v) model_of[kept[v]] = v;
+  for (const face::BlendShape& shape : rig.mesh.shapes) {
+    Eigen::Matrix3Xd delta = Eigen::Matrix3Xd::Zero(3, n);
+    for (std::size_t i = 0; i < shape.vertices.size(); ++i)
+      if (const int v = model_of[shape.vertices[i]]; v >= 0) delta.col(v) = shape.deltas_mm.col(i);
+    morphs.names.push_back(shape.name);
+    morphs.deltas.push_back(with_derived(delta));
+  }
+  return morphs;
+}
+
+Eigen::MatrixXd ArkitTargetWeights(const ArkitMeshMorphs& morphs, const Eigen::MatrixXd& arkit_weights) {
+  Eigen::MatrixXd weights(arkit_weights.rows(), static_cast<Eigen::Index>(morphs.names.size()));
+  for (std::size_t t = 0; t < morphs.names.size(); ++t) {
+    const int column = face::ArkitShapeIndex(morphs.names[t]);
+    assert(column >= 0);
+    weights.col(static_cast<Eigen::Index>(t)) = arkit_weights.col(column);
+  }
+  return weights;
 }
 
 }  // namespace viaface::synth

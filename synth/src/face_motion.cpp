@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "viaface/synth/animate.h"
 #include "viaface/synth/framing.h"
 
 namespace viaface::synth {

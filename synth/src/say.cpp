@@ -118,6 +118,7 @@ SaySummary SayToMovie(const face::FaceModel& model, const codex::Codex& codex, c
   }
   const corpus::Labels labels = renderer.Finish();
   detail::CommitSay(outputs, labels, via, codex, options, summary);
+  if (options.exports.any()) summary.exports = WriteMotionExports(options.exports, model, renderer.TakeMotion(labels));
   return summary;
 }
 

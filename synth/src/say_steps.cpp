@@ -263,7 +263,14 @@ ChunkRenderer::ChunkRenderer(const face::FaceModel& model, const codex::Codex& c
       faces_(model, {.render = options.render, .framing = options.framing, .eyes = options.eyes, .seed = options.seed}),
       head_({.mode = options.head, .fps = options.fps, .seed = options.seed, .pivot = faces_.landmarks().neck_pivot}),
       frames_after_(plan.FramesAfter()),
-      progress_{0, static_cast<int>(plan.chunks.size()), 0, frames_after_[0] + plan.chunk_frames[0]} {}
+      progress_{0, static_cast<int>(plan.chunks.size()), 0, frames_after_[0] + plan.chunk_frames[0]} {
+  if (options.exports.any()) {
+    recorder_.emplace(model, options.fps);
+    faces_.RecordInto(&*recorder_);
+    record_audio_ = options.exports.glb || options.exports.web;
+    if (audio_rate_hz > 0) recorder_->motion().audio.rate_hz = audio_rate_hz;
+  }
+}
 
 void ChunkRenderer::Render(SayChunk& c, ViaSequence& via) {
   const double fps = options_.fps;
@@ -292,7 +299,7 @@ void ChunkRenderer::Render(SayChunk& c, ViaSequence& via) {
 // Labels on the movie's clock (kept only for the TextGrid); the chunk's last pause is stretched
 // or cut to the frame boundary where the next chunk starts, so the phone tier tiles the movie.
 void ChunkRenderer::AddLabels(const SayChunk& c) {
-  if (options_.also.textgrid.empty()) return;
+  if (options_.also.textgrid.empty() && !recorder_) return;
   const double t0 = c.first_frame / options_.fps;
   const double chunk_end = (frames_done_ + c.frames) / options_.fps;
   const auto& phones = c.spoken.phones;
@@ -344,6 +351,10 @@ void ChunkRenderer::WriteFrames(const Eigen::MatrixXd& markers, const std::vecto
     }
   }
   if (audio_pushed < audio.size()) outputs_.AddAudio(audio.data() + audio_pushed, audio.size() - audio_pushed);
+  if (record_audio_) {
+    auto& kept = recorder_->motion().audio.samples;
+    kept.insert(kept.end(), audio.begin(), audio.end());
+  }
 }
 
 corpus::Labels ChunkRenderer::Finish() {
@@ -356,6 +367,17 @@ corpus::Labels ChunkRenderer::Finish() {
   labels.end_s = summary_.duration_s;
   labels.tiers = {std::move(phone_tier_), std::move(word_tier_)};
   return labels;
+}
+
+FaceMotion ChunkRenderer::TakeMotion(const corpus::Labels& labels) {
+  if (!recorder_) return {};
+  FaceMotion motion = recorder_->Finish();
+  motion.language = std::string(frontend::ToString(options_.language));
+  for (const auto& tier : labels.tiers) {
+    auto& segments = tier.name == "phones" ? motion.phones : motion.words;
+    for (const auto& l : tier.labels) segments.push_back({l.text, l.start_s, l.end_s});
+  }
+  return motion;
 }
 
 // 5. Commit -----------------------------------------------------------------------------------

@@ -21,6 +21,7 @@
 #include "viaface/render/movie_writer.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_acoustics.h"
+#include "viaface/synth/face_motion.h"
 #include "viaface/synth/phone_mapping.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/voice_head_motion.h"
@@ -166,8 +167,11 @@ class ChunkRenderer {
                 SaySummary& summary);
   void Render(SayChunk& chunk, ViaSequence& via);
   /// The run's totals into the summary, and its labels (phones and words tiers, for
-  /// --also textgrid). Throws InputError when no chunk gave a frame.
+  /// --also textgrid and the exports). Throws InputError when no chunk gave a frame.
   corpus::Labels Finish();
+  /// The motion rendered, with the labels' phones and words and (for glb and web) the audio;
+  /// empty unless options.exports asks for something. Call once, after Finish.
+  FaceMotion TakeMotion(const corpus::Labels& labels);
 
  private:
   void AddLabels(const SayChunk& chunk);
@@ -188,6 +192,8 @@ class ChunkRenderer {
   long frames_done_ = 0;             // the movie's clock: frames_done_ / fps
   std::size_t samples_done_ = 0;     // audio written: always round(frames_done_ · rate / fps) samples
   corpus::LabelTier phone_tier_{"phones", {}}, word_tier_{"words", {}};
+  std::optional<FaceMotionRecorder> recorder_;  // when options.exports.any()
+  bool record_audio_ = false;                    // glb and web carry the sound
 };
 
 // 5. Commit -----------------------------------------------------------------------------------

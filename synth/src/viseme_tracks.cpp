@@ -179,7 +179,7 @@ std::string FormatOculusCsv(const FaceMotion& motion, const Eigen::MatrixXd& wei
   out += '\n';
   for (int f = 0; f < weights.rows(); ++f) {
     out += Fixed(f / motion.fps, 4);
-    for (int v = 0; v < weights.cols(); ++v) out += "," + Fixed(weights(f, v), 4);
+    for (int v = 0; v < weights.cols(); ++v) out.append(",").append(Fixed(weights(f, v), 4));
     out += '\n';
   }
   return out;

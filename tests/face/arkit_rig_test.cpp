@@ -37,7 +37,7 @@ TEST(ArkitRig, NamesAreAppleOnesInLiveLinkFaceColumnOrder) {
       "BrowInnerUp,BrowOuterUpLeft,BrowOuterUpRight,CheekPuff,CheekSquintLeft,CheekSquintRight,NoseSneerLeft,"
       "NoseSneerRight,TongueOut";
   std::string ours;
-  for (const auto& name : names) ours += (ours.empty() ? "" : ",") + LiveLinkColumnName(name);
+  for (const auto& name : names) ours.append(ours.empty() ? "" : ",").append(LiveLinkColumnName(name));
   EXPECT_EQ(ours, take);
   EXPECT_EQ(names.front(), "eyeBlinkLeft");
   EXPECT_EQ(ArkitShapeIndex("tongueOut"), 51);

@@ -195,9 +195,11 @@ TEST(ArkitExportDataTest, MakeHumanPosturesSolveOnTheirOwnRigWithSmallFitErrors)
     if (posture == "open" || posture == "relaxed") {
       EXPECT_LT(exact.fit_max_mm(f), 0.1) << posture;
       EXPECT_NEAR(exact.weights(f, jaw), posture == "open" ? 1.0 : 0.0, 0.02) << posture;
-      for (int s = 0; s < 52; ++s)
-        if (s != jaw && !face::IsArkitEyeOrTongueShape(face::ArkitShapeNames()[s]))
+      for (int s = 0; s < 52; ++s) {
+        if (s != jaw && !face::IsArkitEyeOrTongueShape(face::ArkitShapeNames()[s])) {
           EXPECT_LT(exact.weights(f, s), 0.02) << posture << " " << face::ArkitShapeNames()[s];
+        }
+      }
     }
     // The TalkingHead visemes are sculpted apart from the ARKit shapes: measured 0.3–2.0 mm RMS.
     EXPECT_LT(track.fit_rms_mm(f), 2.5) << posture;
@@ -226,9 +228,12 @@ TEST(ArkitExportDataTest, TheIctRigTakesTheMakeHumanMotionByDisplacement) {
     if (drive.posture_of_frame[f].empty()) continue;
     std::printf("[ ict ] %-9s fit rms %.3f mm, max %.3f mm, jawOpen %.3f\n", drive.posture_of_frame[f].c_str(),
                 track.fit_rms_mm(f), track.fit_max_mm(f), track.weights(f, jaw));
-    if (drive.posture_of_frame[f] == "relaxed")
+    if (drive.posture_of_frame[f] == "relaxed") {
       for (const auto& shape : track.solved) EXPECT_LT(track.weights(f, face::ArkitShapeIndex(shape)), 0.02) << shape;
-    if (drive.posture_of_frame[f] == "open") EXPECT_GT(track.weights(f, jaw), 0.6);
+    }
+    if (drive.posture_of_frame[f] == "open") {
+      EXPECT_GT(track.weights(f, jaw), 0.6);
+    }
   }
   EXPECT_GE(track.weights.minCoeff(), 0.0);
   EXPECT_LE(track.weights.maxCoeff(), 1.0);

@@ -19,6 +19,8 @@
 #include "viaface/base/atomic_output_file.h"
 #include "viaface/base/error.h"
 #include "viaface/face/face_catalog.h"
+#include "viaface/synth/animate.h"
+#include "viaface/synth/eye_motion.h"
 #include "viaface/synth/framing.h"
 
 namespace viaface::synth {

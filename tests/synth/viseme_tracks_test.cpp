@@ -297,8 +297,11 @@ TEST(VisemeTracks, AFliteSentenceGivesWellFormedFilesOfEveryKind) {
   const VisemeFiles files = FormatVisemeTracks(motion, "fox.wav");
   const auto cues = ParseRhubarbTsv(files.rhubarb_tsv, static_cast<int>(std::floor(motion.duration_s() * 100 + 1e-6)));
   EXPECT_GT(cues.size(), 15u);
-  for (size_t i = 0; i + 1 < cues.size(); ++i)
-    if (cues[i].second != 'A') EXPECT_GE(cues[i + 1].first - cues[i].first, 7) << i;
+  for (size_t i = 0; i + 1 < cues.size(); ++i) {
+    if (cues[i].second != 'A') {
+      EXPECT_GE(cues[i + 1].first - cues[i].first, 7) << i;
+    }
+  }
   EXPECT_EQ(nlohmann::json::parse(files.azure_json).size(), speech.phones.size());
   EXPECT_EQ(std::count(files.polly_jsonl.begin(), files.polly_jsonl.end(), '\n'),
             static_cast<long>(speech.phones.size() + speech.words.size()));

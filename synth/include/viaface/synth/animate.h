@@ -18,6 +18,7 @@
 #include "viaface/render/renderer.h"
 #include "viaface/synth/eye_motion.h"
 #include "viaface/synth/framing.h"
+#include "viaface/synth/motion_exports.h"
 
 namespace viaface::synth {
 
@@ -44,6 +45,10 @@ struct AnimateOptions {
   std::string x264_preset = "veryfast";
   int crf = 20;
   std::function<void(int done, int total)> progress;  // called after each frame, may be empty
+  /// --also arkit, visemes, glb, web: made from the motion after the movie (motion_exports.h).
+  MotionExports exports;
+  /// The recording's phones and words on the markers' clock (--labels), for the viseme tracks.
+  std::vector<frontend::PhoneSegment> phones, words;
 };
 
 /// The face track after head-motion removal and registration into the model's frame:
@@ -68,6 +73,7 @@ struct AnimateSummary {
   double duration_s = 0.0;
   double audio_adjust_s = 0.0;   // > 0: audio padded by this much; < 0: trimmed
   int frames_without_markers = 0;
+  ExportOutcome exports;         // what options.exports wrote, and what failed
 };
 
 /// How FaceFrameRenderer draws: the renderer's options (size, view, background, MSAA), the
@@ -117,6 +123,10 @@ class FaceFrameRenderer {
   /// A shape (3N) rendered with the given extras, no schedule involved (stills, contact sheets).
   const render::Image& RenderShape(const Eigen::VectorXd& shape, const face::RenderExtras& extras,
                                    const Eigen::Matrix4f& head_pose = Eigen::Matrix4f::Identity());
+  /// Every frame Render draws is also added to `recorder` (null: none), for the exports.
+  void RecordInto(FaceMotionRecorder* recorder) { recorder_ = recorder; }
+  /// The coefficients of the last Shape (C).
+  const Eigen::VectorXd& coefficients() const { return coeffs_; }
   render::Renderer& renderer() { return renderer_; }
   const FaceLandmarks& landmarks() const { return landmarks_; }
   const FramedCamera& framed() const { return framed_; }
@@ -128,7 +138,13 @@ class FaceFrameRenderer {
   render::Renderer renderer_;
   EyeMotion eyes_;
   Eigen::VectorXd coeffs_;  // C: the last estimated coefficients (held through empty frames)
+  FaceMotionRecorder* recorder_ = nullptr;
 };
+
+/// The motion `animate` would render from a drive, without rendering (for `viaface export`):
+/// the gap-aware estimator of FaceFrameRenderer::Shape, the head poses of the drive, and the
+/// blinks and gaze of the seeded EyeMotion (seen from a camera framed as options.framing says).
+FaceMotion FaceMotionOfDrive(const face::FaceModel& model, const FaceDrive& drive, const AnimateOptions& options);
 
 /// A frame rate as the encoder's rational fps_num / fps_den: integers exactly, NTSC-style
 /// rates (29.97 …) as N/1001, anything else in thousandths.

@@ -7,9 +7,11 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "viaface/face/arkit_rig.h"
 #include "viaface/face/face_model.h"
 #include "viaface/render/gltf_writer.h"
 #include "viaface/render/mesh.h"
@@ -74,6 +76,13 @@ struct ArkitMeshMorphs {
   std::vector<std::string> names;        // the targets' names (Apple's 52: "eyeBlinkLeft", …)
   std::vector<Eigen::Matrix3Xf> deltas;  // per target, 3 × V, mm
 };
+/// The ARKit rig's mesh as its face recipe cuts it (data/faces/<rig>/recipe.json: the head's
+/// polygons with their materials, not the whole MakeHuman body), with each of the rig's shapes
+/// (ArkitRig::mesh.shapes) as a target on the kept vertices. Throws InputError as BuildRigFace.
+ArkitMeshMorphs ArkitMeshMorphsOfRig(const face::ArkitRig& rig, const std::filesystem::path& assets_dir);
+/// The solved weights (F × 52, Apple's order) of the rig's own targets (ArkitMeshMorphs::names).
+Eigen::MatrixXd ArkitTargetWeights(const ArkitMeshMorphs& morphs, const Eigen::MatrixXd& arkit_weights);
+
 /// The .glb of an ARKit rig driven by solved weights (F × T, T = rig.names.size(), usually in
 /// [0, 1]) with the motion's head poses, fps and audio. Asserts F = motion.frames().
 std::vector<std::uint8_t> FaceMotionGlbArkit(const ArkitMeshMorphs& rig, const Eigen::MatrixXd& weights,

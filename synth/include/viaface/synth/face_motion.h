@@ -10,7 +10,6 @@
 #include "viaface/corpus/audio.h"
 #include "viaface/face/face_model.h"
 #include "viaface/frontend/speech.h"
-#include "viaface/synth/animate.h"
 
 namespace viaface::synth {
 
@@ -45,10 +44,5 @@ class FaceMotionRecorder {
   FaceMotion motion_;
   int frames_ = 0;
 };
-
-/// The motion `animate` would render from a drive, without rendering (for `viaface export`):
-/// the gap-aware estimator of FaceFrameRenderer::Shape, the head poses of the drive, and the
-/// blinks and gaze of the seeded EyeMotion (seen from a camera framed as options.framing says).
-FaceMotion FaceMotionOfDrive(const face::FaceModel& model, const FaceDrive& drive, const AnimateOptions& options);
 
 }  // namespace viaface::synth

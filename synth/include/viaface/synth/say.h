@@ -18,6 +18,7 @@
 #include "viaface/frontend/language.h"
 #include "viaface/frontend/spoken_chunk.h"
 #include "viaface/synth/animate.h"
+#include "viaface/synth/motion_exports.h"
 
 namespace viaface::synth {
 
@@ -57,6 +58,9 @@ struct SayOptions {
   codex::SelectionOptions selection;
   std::string phone_mapping_file;          // optional (phone_mapping.h CheckPhoneMapping)
   SayAlso also;
+  /// --also arkit, visemes, glb, web: made from the whole motion after the movie (motion_exports.h);
+  /// the motion is then kept in memory (about 0.5 kB a frame, plus the audio for glb and web).
+  MotionExports exports;
   /// --audio face: the face-to-acoustics model (synth/face_acoustics.h) of the codex's face
   /// markers; its name in errors; the rate of the speech it makes.
   const acoustics::FaceAcousticModel* acoustic_model = nullptr;
@@ -82,6 +86,7 @@ struct SaySummary {
   std::vector<std::string> notes;
   int skipped_chunks = 0;                // chunks of punctuation only, dropped
   int bilabials = 0, closures_enforced = 0;  // see EnforceBilabialClosure
+  ExportOutcome exports;                 // what options.exports wrote, and what failed
 };
 
 /// The whole pipeline into `output` (.mp4 / .mkv / .mov, atomic). Throws InputError for text with

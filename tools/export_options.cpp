@@ -1,0 +1,53 @@
+// --also arkit, visemes, glb, web and their options, shared by say and animate.
+#include <cstdio>
+
+#include "commands.h"
+#include "viaface/base/error.h"
+#include "viaface/face/face_assets.h"
+
+namespace viaface::tools {
+
+void AddExportOptions(CLI::App& command, MotionExportArgs& args) {
+  command
+      .add_option("--arkit-rig", args.arkit_rig,
+                  "The ARKit rig that --also arkit solves for: makehuman (the MakeHuman mesh with the TalkingHead "
+                  "ARKit targets, all 52) or ict (ICT-FaceKit's 33 ARKit-named shapes)")
+      ->capture_default_str();
+  command
+      .add_option("--morphs", args.morphs,
+                  "Morph targets of --also glb and web: pca (the face's principal components, the paper's 7 weights a "
+                  "frame) or arkit (the ARKit rig's 52 shapes with the solved weights)")
+      ->capture_default_str();
+}
+
+synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const std::filesystem::path& output,
+                                  const MotionExportArgs& args, const std::string& assets) {
+  synth::MotionExports exports;
+  for (const auto& kind : kinds) synth::AddMotionExport(exports, kind);
+  exports.stem = std::filesystem::path(output).replace_extension();
+  if (args.arkit_rig != "makehuman" && args.arkit_rig != "ict")
+    throw UsageError("--arkit-rig '" + args.arkit_rig + "': expected makehuman or ict");
+  exports.arkit_rig = args.arkit_rig;
+  if (args.morphs == "pca") exports.morphs = synth::FaceGlbOptions::Morphs::kPca;
+  else if (args.morphs == "arkit") exports.morphs = synth::FaceGlbOptions::Morphs::kArkit;
+  else throw UsageError("--morphs '" + args.morphs + "': expected pca or arkit");
+  if (exports.any()) exports.assets = face::FindAssetsDir(assets);
+  return exports;
+}
+
+void WarnAboutExports(const std::vector<std::string>& problems, const GlobalOptions& global) {
+  for (const auto& p : problems)
+    std::fprintf(stderr, "viaface: warning: %s (the movie and the other files are made without it)\n", p.c_str());
+  (void)global;
+}
+
+void ReportExports(const synth::ExportOutcome& outcome, const GlobalOptions& global) {
+  if (!global.quiet) {
+    if (!outcome.arkit_fit.empty()) std::fprintf(stderr, "viaface: %s\n", outcome.arkit_fit.c_str());
+    for (const auto& path : outcome.written) std::fprintf(stderr, "viaface: wrote %s\n", path.c_str());
+  }
+  for (const auto& e : outcome.errors) std::fprintf(stderr, "viaface: error: %s\n", e.c_str());
+  if (!outcome.errors.empty()) global.exit_code = 1;
+}
+
+}  // namespace viaface::tools
