@@ -28,6 +28,7 @@ struct ExportArgs {
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0;
   bool no_textures = false;
+  int texture_size = 0;
   LookArgs look;
 };
 
@@ -51,6 +52,7 @@ void RunExport(const ExportArgs& args, const GlobalOptions& global) {
     throw UsageError("--morphs arkit: the ARKit rig and its solved weights are not yet available to export; use "
                      "--morphs pca");
   glb.textures = !args.no_textures;
+  glb.max_texture_size = args.texture_size;
 
   synth::AnimateOptions options;
   options.fps = args.fps;
@@ -119,6 +121,7 @@ void AddExportCommand(CLI::App& app, const GlobalOptions& global) {
                   "Morph targets: pca (the face's components, 7 weights a frame, plus blink) or arkit (not yet)")
       ->capture_default_str();
   cmd->add_flag("--no-textures", args->no_textures, "Leave the textures out (materials get their mean colour)");
+  AddTextureSizeOption(*cmd, args->texture_size);
   cmd->add_option("--head", args->head, "Head motion: natural, fixed, or scaled:K")->capture_default_str();
   cmd->add_option("--head-markers", args->head_markers, "Names of head markers (if the CSV header does not say)")
       ->delimiter(',');

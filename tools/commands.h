@@ -76,8 +76,11 @@ Look ParseLook(const LookArgs& args);
 /// (export_options.cpp).
 struct MotionExportArgs {
   std::string arkit_rig = "makehuman", morphs = "pca";
+  int texture_size = 0;  // --texture-size: largest side of a glb texture, 0 = as the face has it
 };
 void AddExportOptions(CLI::App& command, MotionExportArgs& args);
+/// --texture-size (say, animate and export).
+void AddTextureSizeOption(CLI::App& command, int& texture_size);
 /// The exports of `kinds` (names AddMotionExport does not know are left for the caller) beside
 /// `output`, with the rig's data from --assets (FindAssetsDir). UsageError for a bad --arkit-rig
 /// or --morphs.

@@ -18,6 +18,17 @@ void AddExportOptions(CLI::App& command, MotionExportArgs& args) {
                   "Morph targets of --also glb and web: pca (the face's principal components, the paper's 7 weights a "
                   "frame) or arkit (the ARKit rig's 52 shapes with the solved weights)")
       ->capture_default_str();
+  AddTextureSizeOption(command, args.texture_size);
+}
+
+void AddTextureSizeOption(CLI::App& command, int& texture_size) {
+  command
+      .add_option("--texture-size", texture_size,
+                  "Largest side in texels of a texture in --also glb and web (larger ones scaled down, e.g. 1024 "
+                  "for a smaller page; 0: as the face has them, the person face's skin 2048). Textures that need no "
+                  "alpha are JPEG, the others PNG")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 16384));
 }
 
 synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const std::filesystem::path& output,
@@ -31,6 +42,7 @@ synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const s
   if (args.morphs == "pca") exports.morphs = synth::FaceGlbOptions::Morphs::kPca;
   else if (args.morphs == "arkit") exports.morphs = synth::FaceGlbOptions::Morphs::kArkit;
   else throw UsageError("--morphs '" + args.morphs + "': expected pca or arkit");
+  exports.max_texture_size = args.texture_size;
   if (exports.any()) exports.assets = face::FindAssetsDir(assets);
   return exports;
 }

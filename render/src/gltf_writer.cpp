@@ -79,6 +79,15 @@ std::vector<float> Flatten(const Eigen::Matrix3Xf& m, float scale) {
   return out;
 }
 
+/// Whether a part goes into the file: it has triangles and is not hidden (a part or material
+/// named "hidden" is not drawn by the renderer either, e.g. ICT-FaceKit's eye occlusion shells,
+/// which would cover the eyes).
+bool Drawn(const MeshTopology& topology, const MeshPart& part) {
+  if (part.triangles.empty() || part.name == "hidden") return false;
+  return part.material < 0 || part.material >= static_cast<int>(topology.materials.size()) ||
+         topology.materials[part.material].name != "hidden";
+}
+
 /// Roughness whose GGX lobe matches Blinn–Phong of exponent n: α² = 2 / (n + 2), roughness = √α.
 double RoughnessOfShininess(float shininess) {
   return std::clamp(std::pow(2.0 / (std::max(0.0f, shininess) + 2.0), 0.25), 0.0, 1.0);
@@ -106,15 +115,103 @@ Eigen::Vector4f MeanTexel(const Image& image) {
   return Eigen::Vector4f(sum[0] / visible, sum[1] / visible, sum[2] / visible, sum[3] / visible);
 }
 
-/// The PNG of a texture as the renderer samples it (colour bled under transparent texels).
-std::vector<std::uint8_t> TexturePng(const Image& image, int index) {
-  const std::string name = "texture " + std::to_string(index);
-  if (!image.has_alpha()) return EncodePng(image, name);
+/// A texture as the renderer samples it: colour bled under transparent texels (alpha kept).
+Image BledTexture(const Image& image) {
+  if (!image.has_alpha()) return image;
   const std::vector<std::uint8_t> rgba = RgbaWithBledColour(image);
   Image bled = image;
   const std::size_t texels = std::size_t(image.width) * image.height;
   for (std::size_t i = 0; i < texels; ++i) std::memcpy(&bled.rgb[3 * i], &rgba[4 * i], 3);
-  return EncodePng(bled, name);
+  return bled;
+}
+
+/// The image scaled down to fit max_size × max_size (aspect kept), or as it is.
+Image FittedTexture(const Image& image, int max_size) {
+  const int longest = std::max(image.width, image.height);
+  if (max_size <= 0 || longest <= max_size) return image;
+  const double scale = double(max_size) / longest;
+  return ResizeImage(image, std::max(1, int(std::lround(image.width * scale))),
+                     std::max(1, int(std::lround(image.height * scale))));
+}
+
+/// Whether the image is opaque (alpha 255) at every texel that bilinear sampling of these
+/// triangles reads: the texels whose centres lie within 1.5 texels of a triangle in texel space
+/// (u × width, (1 − v) × height: image rows run down, the mesh's v up). False when a UV falls
+/// outside the image (clamped sampling then reads its edge).
+bool SampledTexelsOpaque(const Image& image, const MeshTopology& topology, const std::vector<const MeshPart*>& parts) {
+  if (!image.has_alpha()) return true;
+  constexpr double kMargin = 1.5;
+  const double w = image.width, h = image.height;
+  for (const MeshPart* part : parts) {
+    for (std::size_t t = 0; t + 2 < part->triangles.size(); t += 3) {
+      Eigen::Vector2d p[3];
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector2f uv = topology.uvs.col(part->triangles[t + k]);
+        if (uv.x() < 0 || uv.x() > 1 || uv.y() < 0 || uv.y() > 1) return false;
+        p[k] = Eigen::Vector2d(uv.x() * w, (1.0 - uv.y()) * h);
+      }
+      const double area = (p[1] - p[0]).x() * (p[2] - p[0]).y() - (p[1] - p[0]).y() * (p[2] - p[0]).x();
+      const double sign = area < 0 ? -1.0 : 1.0;
+      const int x0 = std::max(0, int(std::floor(std::min({p[0].x(), p[1].x(), p[2].x()}) - kMargin)));
+      const int x1 = std::min(image.width - 1, int(std::ceil(std::max({p[0].x(), p[1].x(), p[2].x()}) + kMargin)));
+      const int y0 = std::max(0, int(std::floor(std::min({p[0].y(), p[1].y(), p[2].y()}) - kMargin)));
+      const int y1 = std::min(image.height - 1, int(std::ceil(std::max({p[0].y(), p[1].y(), p[2].y()}) + kMargin)));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          if (image.alpha[std::size_t(y) * image.width + x] == 255) continue;
+          // Inside the triangle grown by the margin: no edge has the texel's centre further out
+          // than kMargin (a degenerate triangle keeps its whole grown bounding box).
+          const Eigen::Vector2d c(x + 0.5, y + 0.5);
+          bool inside = true;
+          for (int k = 0; k < 3 && inside && std::abs(area) > 1e-12; ++k) {
+            const Eigen::Vector2d a = p[k], e = p[(k + 1) % 3] - a;
+            const double length = e.norm();
+            if (length == 0) continue;
+            inside = sign * (e.x() * (c - a).y() - e.y() * (c - a).x()) / length >= -kMargin;
+          }
+          if (inside) return false;
+        }
+    }
+  }
+  return true;
+}
+
+/// Adds topology texture `index` as a glTF texture (image, bufferView, the one sampler) and
+/// returns it; `opaque` is set to whether it went in as JPEG (no alpha).
+int AddTexture(const GltfScene& scene, int index, BufferBuilder& buffers, bool& opaque) {
+  tinygltf::Model& model = buffers.model();
+  const MeshTopology& topology = scene.topology;
+  if (model.samplers.empty()) {
+    tinygltf::Sampler sampler;  // as the renderer samples
+    sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
+    sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
+    sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
+    model.samplers.push_back(sampler);
+  }
+  std::vector<const MeshPart*> parts;
+  bool only_opaque_materials = true;
+  for (const MeshPart& part : topology.parts) {
+    if (!Drawn(topology, part) || part.material < 0 || part.material >= int(topology.materials.size())) continue;
+    const Material& material = topology.materials[part.material];
+    if (material.texture != index) continue;
+    parts.push_back(&part);
+    only_opaque_materials = only_opaque_materials && material.alpha_mode == AlphaMode::kOpaque;
+  }
+  const Image image = FittedTexture(BledTexture(topology.textures[index]), scene.max_texture_size);
+  opaque = scene.jpeg_textures &&
+           (only_opaque_materials || (topology.uvs.cols() > 0 && SampledTexelsOpaque(image, topology, parts)));
+  const std::string name = "texture" + std::to_string(index);
+  const std::vector<std::uint8_t> bytes = opaque ? EncodeJpeg(image, scene.jpeg, name) : EncodePng(image, name);
+  tinygltf::Image gltf_image;
+  gltf_image.name = name;
+  gltf_image.mimeType = opaque ? "image/jpeg" : "image/png";
+  gltf_image.bufferView = buffers.AddView(bytes.data(), bytes.size(), "image." + name);
+  model.images.push_back(std::move(gltf_image));
+  tinygltf::Texture texture;
+  texture.sampler = 0;
+  texture.source = static_cast<int>(model.images.size()) - 1;
+  model.textures.push_back(texture);
+  return static_cast<int>(model.textures.size()) - 1;
 }
 
 /// The glTF materials of the materials that non-empty parts use (the validator calls others
@@ -124,9 +221,11 @@ std::vector<int> AddMaterials(const GltfScene& scene, BufferBuilder& buffers) {
   const MeshTopology& topology = scene.topology;
   std::vector<int> index(topology.materials.size(), -1);
   for (const MeshPart& part : topology.parts)
-    if (!part.triangles.empty() && part.material >= 0 && part.material < static_cast<int>(index.size()))
+    if (Drawn(topology, part) && part.material >= 0 && part.material < static_cast<int>(index.size()))
       index[part.material] = 0;
-  std::vector<int> texture_of_image(topology.textures.size(), -1);  // glTF texture of each topology texture
+  // glTF texture of each topology texture (−1: not yet added), and whether it went in opaque.
+  std::vector<int> texture_of_image(topology.textures.size(), -1);
+  std::vector<bool> opaque_image(topology.textures.size(), false);
   for (std::size_t i = 0; i < topology.materials.size(); ++i) {
     if (index[i] < 0) continue;
     index[i] = static_cast<int>(model.materials.size());
@@ -138,28 +237,13 @@ std::vector<int> AddMaterials(const GltfScene& scene, BufferBuilder& buffers) {
     AlphaMode alpha = m.alpha_mode;
     const bool has_texture = m.texture >= 0 && m.texture < static_cast<int>(topology.textures.size());
     if (has_texture && scene.textures) {
-      int& texture = texture_of_image[m.texture];
-      if (texture < 0) {
-        if (model.samplers.empty()) {
-          tinygltf::Sampler sampler;  // as the renderer samples
-          sampler.magFilter = TINYGLTF_TEXTURE_FILTER_LINEAR;
-          sampler.minFilter = TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_LINEAR;
-          sampler.wrapS = sampler.wrapT = TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE;
-          model.samplers.push_back(sampler);
-        }
-        const std::vector<std::uint8_t> png = TexturePng(topology.textures[m.texture], m.texture);
-        tinygltf::Image image;
-        image.name = "texture" + std::to_string(m.texture);
-        image.mimeType = "image/png";
-        image.bufferView = buffers.AddView(png.data(), png.size(), "image." + image.name);
-        model.images.push_back(std::move(image));
-        tinygltf::Texture t;
-        t.sampler = 0;
-        t.source = static_cast<int>(model.images.size()) - 1;
-        model.textures.push_back(t);
-        texture = static_cast<int>(model.textures.size()) - 1;
+      if (texture_of_image[m.texture] < 0) {
+        bool opaque = false;
+        texture_of_image[m.texture] = AddTexture(scene, m.texture, buffers, opaque);
+        opaque_image[m.texture] = opaque;
       }
-      material.pbrMetallicRoughness.baseColorTexture.index = texture;
+      if (opaque_image[m.texture]) alpha = AlphaMode::kOpaque;  // its alpha is 255 wherever it is seen
+      material.pbrMetallicRoughness.baseColorTexture.index = texture_of_image[m.texture];
     } else if (has_texture) {
       const Eigen::Vector4f mean = MeanTexel(topology.textures[m.texture]);
       factor.head<3>() = factor.head<3>().cwiseProduct(mean.head<3>());
@@ -255,7 +339,7 @@ void AddMesh(const GltfScene& scene, const std::vector<int>& material_index, Buf
   mesh.name = scene.name;
   for (std::size_t p = 0; p < topology.parts.size(); ++p) {
     const MeshPart& part = topology.parts[p];
-    if (part.triangles.empty()) continue;
+    if (!Drawn(topology, part)) continue;
     tinygltf::Accessor indices;
     indices.name = "mesh.indices." + part.name;
     indices.type = TINYGLTF_TYPE_SCALAR;
@@ -380,9 +464,17 @@ std::vector<std::uint8_t> EncodeGlb(const GltfScene& scene) {
   gltf_scene.nodes = {0};
   if (!scene.extras.empty()) {
     tinygltf::Value::Object extras;
-    for (const auto& [key, value] : scene.extras)
-      extras[key] = std::holds_alternative<double>(value) ? tinygltf::Value(std::get<double>(value))
-                                                          : tinygltf::Value(std::get<std::string>(value));
+    for (const auto& [key, value] : scene.extras) {
+      if (const auto* number = std::get_if<double>(&value)) {
+        extras[key] = tinygltf::Value(*number);
+      } else if (const auto* numbers = std::get_if<std::vector<double>>(&value)) {
+        tinygltf::Value::Array array;
+        for (double x : *numbers) array.emplace_back(x);
+        extras[key] = tinygltf::Value(std::move(array));
+      } else {
+        extras[key] = tinygltf::Value(std::get<std::string>(value));
+      }
+    }
     gltf_scene.extras = tinygltf::Value(std::move(extras));
   }
   model.scenes.push_back(gltf_scene);
@@ -462,7 +554,15 @@ std::string ValueText(const tinygltf::Value& value) {
     return text;
   }
   if (value.IsBool()) return value.Get<bool>() ? "true" : "false";
-  return "(" + std::string(value.IsArray() ? "array" : value.IsObject() ? "object" : "null") + ")";
+  if (value.IsArray()) {
+    std::string text;
+    for (std::size_t i = 0; i < value.ArrayLen(); ++i) {
+      if (i > 0) text.append(",");
+      text.append(ValueText(value.Get(int(i))));
+    }
+    return text;
+  }
+  return "(" + std::string(value.IsObject() ? "object" : "null") + ")";
 }
 
 void SummariseMesh(const tinygltf::Model& model, const std::string& file, GltfSummary& summary) {
@@ -530,6 +630,15 @@ GltfSummary ReadGlbSummary(const std::filesystem::path& path) {
   summary.materials = static_cast<int>(model.materials.size());
   summary.textures = static_cast<int>(model.textures.size());
   summary.images = static_cast<int>(model.images.size());
+  for (const auto& image : model.images) {
+    GltfSummary::ImageData data{image.name, image.mimeType, {}};
+    if (image.bufferView >= 0) {
+      const tinygltf::BufferView& view = model.bufferViews.at(image.bufferView);
+      const auto* begin = model.buffers.at(view.buffer).data.data() + view.byteOffset;
+      data.bytes.assign(begin, begin + view.byteLength);
+    }
+    summary.image_data.push_back(std::move(data));
+  }
   for (const auto& material : model.materials) {
     summary.alpha_modes.push_back(material.alphaMode);
     summary.textured.push_back(material.pbrMetallicRoughness.baseColorTexture.index >= 0);

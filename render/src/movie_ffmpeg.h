@@ -1,4 +1,4 @@
-// Shared by the movie writer and reader: FFmpeg headers, error text, owning handles.
+// Shared by the movie writer and reader and the JPEG codec: FFmpeg headers, error text, owning handles.
 #pragma once
 
 extern "C" {

@@ -75,8 +75,13 @@ std::vector<std::uint8_t> EncodePngBytes(const std::filesystem::path& path, cons
   // Square pixels said in the pHYs chunk (FFmpeg otherwise writes 0:0 there, which glTF's
   // validator reads as non-square pixels).
   context->sample_aspect_ratio = {1, 1};
-  if (const int error = avcodec_open2(context.get(), codec, nullptr); error < 0)
-    Fail(path, "encoding", "opening the PNG encoder: " + AvText(error));
+  // Paeth prediction on every row (FFmpeg's default is none): 15–30 % smaller textures and stills
+  // for about a fifth more time ("mixed", the best filter per row, saves 1–4 % more, slower).
+  AVDictionary* settings = nullptr;
+  av_dict_set(&settings, "pred", "paeth", 0);
+  const int opened = avcodec_open2(context.get(), codec, &settings);
+  av_dict_free(&settings);
+  if (opened < 0) Fail(path, "encoding", "opening the PNG encoder: " + AvText(opened));
 
   // Wrap the image's rows without copying: RGB24 with a stride of 3 × width; with alpha, the
   // planes interleaved into RGBA first.
@@ -152,6 +157,10 @@ Image ReadPng(const std::filesystem::path& path) {
   if (!in) Fail(path, "opening", std::strerror(errno));
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   if (in.bad()) Fail(path, "reading", std::strerror(errno));
+  return DecodePng(bytes, path);
+}
+
+Image DecodePng(const std::vector<std::uint8_t>& bytes, const std::filesystem::path& path) {
   if (bytes.size() < kPngSignature.size() || !std::equal(kPngSignature.begin(), kPngSignature.end(), bytes.begin()))
     Fail(path, "byte 0", "not a PNG file (no PNG signature)");
 

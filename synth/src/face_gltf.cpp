@@ -3,10 +3,12 @@
 #include <cassert>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "viaface/base/error.h"
 #include "viaface/base/project_data.h"
 #include "viaface/face/blendshape_rig.h"
+#include "viaface/synth/framing.h"
 
 namespace viaface::synth {
 namespace {
@@ -23,6 +25,7 @@ render::GltfScene FaceScene(const std::string& name, const FaceMotion& motion, c
   scene.name = "head";
   scene.metres_per_unit = kMetresPerMm;
   scene.textures = options.textures;
+  scene.max_texture_size = options.max_texture_size;
   scene.morph_tolerance = static_cast<float>(options.morph_tolerance_mm);
   scene.generator = "viaface";
   scene.animation.name = "speech";
@@ -39,6 +42,34 @@ render::GltfScene FaceScene(const std::string& name, const FaceMotion& motion, c
 }
 
 }  // namespace
+
+FaceView HeadViewOfFace(const face::FaceModel& model) {
+  const FaceLandmarks l = FindFaceLandmarks(model);
+  render::RenderOptions options;  // the movie's defaults: 640 × 480 and its field of view
+  const FramedCamera framed = FrameFace(l, Framing::kHead, options);
+  FaceView view;
+  view.centre_mm = framed.camera.target.cast<double>();
+  const double distance = (framed.camera.eye - framed.camera.target).cast<double>().norm();
+  view.fov_deg = options.fov_deg;
+  view.height_mm = 2.0 * distance * std::tan(view.fov_deg * std::numbers::pi / 360.0);
+  view.width_mm = 2.0 * l.half_width / kWidthFill;
+  view.head = Eigen::AlignedBox3d(Eigen::Vector3d(l.centre_x - l.half_width, l.chin.y(), l.z_min),
+                                  Eigen::Vector3d(l.centre_x + l.half_width, std::max(l.top.y(), l.crown.y()), l.z_max));
+  return view;
+}
+
+void AddViewExtras(const FaceView& view, render::GltfScene& scene) {
+  // Metres rounded to the micrometre: the float camera's last digits say nothing.
+  auto metres = [](double mm) { return std::round(mm * 1000.0) / 1e6; };
+  const Eigen::Vector3d c = view.centre_mm;
+  scene.extras.emplace_back("view_centre", std::vector<double>{metres(c.x()), metres(c.y()), metres(c.z())});
+  scene.extras.emplace_back("view_height", metres(view.height_mm));
+  scene.extras.emplace_back("view_width", metres(view.width_mm));
+  scene.extras.emplace_back("view_fov_deg", view.fov_deg);
+  const Eigen::Vector3d lo = view.head.min(), hi = view.head.max();
+  scene.extras.emplace_back("head_box", std::vector<double>{metres(lo.x()), metres(lo.y()), metres(lo.z()),
+                                                            metres(hi.x()), metres(hi.y()), metres(hi.z())});
+}
 
 FaceMorphBasis LineariseFaceMorphs(const face::FaceModel& model) {
   FaceMorphBasis basis;
@@ -112,6 +143,7 @@ std::vector<std::uint8_t> FaceMotionGlb(const face::FaceModel& model, const Face
     scales += text;
   }
   scene.extras.emplace_back("coefficient_scales", scales);
+  AddViewExtras(HeadViewOfFace(model), scene);
   return render::EncodeGlb(scene);
 }
 

@@ -146,6 +146,7 @@ ExportOutcome WriteMotionExports(const MotionExports& exports, const face::FaceM
       if (arkit_morphs && !arkit) throw InputError("--morphs arkit needs the ARKit weights, which failed (above)");
       FaceGlbOptions options;
       options.morphs = exports.morphs;
+      options.max_texture_size = exports.max_texture_size;
       options.audio_file = audio_file.filename().string();
       if (arkit_morphs) {
         const ArkitMeshMorphs morphs = ArkitMeshMorphsOfRig(*rig, exports.assets);

@@ -1,5 +1,6 @@
 // glTF export: a scene written to .glb and read back through tinygltf's own loader gives the
-// planted mesh, morph targets (sparse), materials, texture and animation keys.
+// planted mesh, morph targets (sparse), materials, textures (JPEG where the alpha changes nothing,
+// PNG otherwise; scaled down to a cap), animation keys and extras; hidden parts are left out.
 #include "viaface/render/gltf_writer.h"
 
 #include <gtest/gtest.h>
@@ -11,6 +12,8 @@
 #include "mesh_builder.h"
 #include "scratch_folder.h"
 #include "viaface/base/error.h"
+#include "viaface/render/jpeg_io.h"
+#include "viaface/render/png_io.h"
 
 namespace viaface::render {
 namespace {
@@ -103,6 +106,99 @@ TEST_F(GltfWriterTest, MaterialsKeepAlphaModesAndTheTextureIsEmbedded) {
   EXPECT_EQ(summary.images, 1);
   EXPECT_EQ(summary.textures, 1);
   EXPECT_GT(summary.view_bytes.at("image"), 8u);  // a PNG: signature and chunks
+}
+
+TEST_F(GltfWriterTest, ATextureWithTransparentTexelsTheMeshSamplesStaysPngWithItsAlpha) {
+  WriteGlb(scratch_ / "thing.glb", PlantedScene());  // the quad's UVs span the whole 4 × 2 texture
+  const GltfSummary summary = ReadGlbSummary(scratch_ / "thing.glb");
+  ASSERT_EQ(summary.image_data.size(), 1u);
+  EXPECT_EQ(summary.image_data[0].mime_type, "image/png");
+  const Image image = DecodePng(summary.image_data[0].bytes);
+  EXPECT_EQ(image.alpha, (std::vector<std::uint8_t>{255, 255, 0, 0, 255, 255, 255, 255}));
+}
+
+TEST_F(GltfWriterTest, AnOpaqueMaterialsTextureIsEmbeddedAsJpeg) {
+  GltfScene scene = PlantedScene();
+  scene.topology.materials[0].alpha_mode = AlphaMode::kOpaque;  // its alpha is then ignored
+  WriteGlb(scratch_ / "opaque.glb", scene);
+  const GltfSummary summary = ReadGlbSummary(scratch_ / "opaque.glb");
+  ASSERT_EQ(summary.image_data.size(), 1u);
+  EXPECT_EQ(summary.image_data[0].mime_type, "image/jpeg");
+  const Image image = DecodeJpeg(summary.image_data[0].bytes);
+  ASSERT_EQ(image.width, 4);
+  ASSERT_EQ(image.height, 2);
+  for (std::uint8_t c : image.rgb) EXPECT_NEAR(c, 200, 2);
+  EXPECT_EQ(summary.alpha_modes[0], "OPAQUE");
+  scene.jpeg_textures = false;
+  WriteGlb(scratch_ / "png.glb", scene);
+  EXPECT_EQ(ReadGlbSummary(scratch_ / "png.glb").image_data[0].mime_type, "image/png");
+}
+
+/// The planted scene with a 64 × 64 texture transparent from column 32 on, the quad's UVs
+/// spanning u ∈ [0, u_max].
+GltfScene HalfTransparentScene(float u_max) {
+  GltfScene scene = PlantedScene();
+  Image& image = scene.topology.textures[0];
+  image.width = image.height = 64;
+  image.rgb.assign(64 * 64 * 3, 120);
+  image.alpha.assign(64 * 64, 255);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 32; x < 64; ++x) image.alpha[y * 64 + x] = 0;
+  for (int v = 0; v < 4; ++v) scene.topology.uvs(0, v) *= u_max;
+  return scene;
+}
+
+TEST_F(GltfWriterTest, AMaskTextureOpaqueWhereverTheMeshSamplesItBecomesJpegAndTheMaterialOpaque) {
+  // u ≤ 0.45: texel x ≤ 28.8, 3.7 texels from the first transparent centre (32.5): JPEG.
+  WriteGlb(scratch_ / "left.glb", HalfTransparentScene(0.45f));
+  const GltfSummary left = ReadGlbSummary(scratch_ / "left.glb");
+  EXPECT_EQ(left.image_data.at(0).mime_type, "image/jpeg");
+  EXPECT_EQ(left.alpha_modes, (std::vector<std::string>{"OPAQUE", "BLEND"}));
+  // u ≤ 0.49: texel x ≤ 31.4, 1.1 texels from it — bilinear filtering reaches it: PNG, MASK.
+  WriteGlb(scratch_ / "edge.glb", HalfTransparentScene(0.49f));
+  const GltfSummary edge = ReadGlbSummary(scratch_ / "edge.glb");
+  EXPECT_EQ(edge.image_data.at(0).mime_type, "image/png");
+  EXPECT_EQ(edge.alpha_modes, (std::vector<std::string>{"MASK", "BLEND"}));
+}
+
+TEST_F(GltfWriterTest, ATextureOverTheSizeCapIsScaledDownKeepingItsAspect) {
+  GltfScene scene = HalfTransparentScene(1.0f);
+  scene.max_texture_size = 16;
+  WriteGlb(scratch_ / "small.glb", scene);
+  const Image image = DecodePng(ReadGlbSummary(scratch_ / "small.glb").image_data.at(0).bytes);
+  EXPECT_EQ(image.width, 16);
+  EXPECT_EQ(image.height, 16);
+  ASSERT_TRUE(image.has_alpha());
+  EXPECT_EQ(image.alpha[3], 255);   // x 3 of 16: the opaque half
+  EXPECT_EQ(image.alpha[12], 0);    // x 12: the transparent half
+  scene.max_texture_size = 64;      // not over the cap: as it is
+  WriteGlb(scratch_ / "same.glb", scene);
+  EXPECT_EQ(DecodePng(ReadGlbSummary(scratch_ / "same.glb").image_data.at(0).bytes).width, 64);
+}
+
+TEST_F(GltfWriterTest, HiddenPartsAreLeftOutAsTheRendererLeavesThemOut) {
+  GltfScene scene = PlantedScene();
+  // A third part over the quad's vertices, named "hidden".
+  MeshPart hidden;
+  hidden.name = "hidden";
+  hidden.material = 1;
+  hidden.triangles = {0, 1, 2};
+  scene.topology.parts.push_back(hidden);
+  WriteGlb(scratch_ / "hidden.glb", scene);
+  EXPECT_EQ(ReadGlbSummary(scratch_ / "hidden.glb").primitives, 2);
+  scene.topology.parts.back().name = "shell";
+  scene.topology.materials[1].name = "hidden";  // the box's material: the box goes too
+  WriteGlb(scratch_ / "hidden-material.glb", scene);
+  const GltfSummary summary = ReadGlbSummary(scratch_ / "hidden-material.glb");
+  EXPECT_EQ(summary.primitives, 1);
+  EXPECT_EQ(summary.materials, 1);
+}
+
+TEST_F(GltfWriterTest, ArraysOfNumbersInTheExtrasReadBackCommaSeparated) {
+  GltfScene scene = PlantedScene();
+  scene.extras.emplace_back("view_centre", std::vector<double>{0.5, -1.25, 2});
+  WriteGlb(scratch_ / "extras.glb", scene);
+  EXPECT_EQ(ReadGlbSummary(scratch_ / "extras.glb").extras.at("view_centre"), "0.5,-1.25,2");
 }
 
 TEST_F(GltfWriterTest, WithoutTexturesTheMaterialTakesTheTexturesMeanColourAndIsOpaque) {

@@ -7,11 +7,14 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <numbers>
 #include <set>
+#include <sstream>
 
 #include "scratch_folder.h"
 #include "small_corpus.h"
@@ -84,6 +87,48 @@ TEST_F(FaceGltfTest, AGlbRoundTripHoldsTheComponentsTheMeanFaceAndTheMotion) {
   EXPECT_EQ(summary.extras.at("audio"), "take.wav");
   EXPECT_EQ(summary.extras.at("morphs"), "pca");
   EXPECT_EQ(summary.extras.at("face"), model.name());
+}
+
+/// Numbers of a comma-separated extras value.
+std::vector<double> Numbers(const std::string& text) {
+  std::vector<double> numbers;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, ',');) numbers.push_back(std::stod(item));
+  return numbers;
+}
+
+/// The head view read back from a glb's extras puts the crown (or the hair's top) and the chin
+/// where the movie's head framing puts them: seen from view_centre + d z with d the distance at
+/// which view_height fills view_fov_deg, their heights in the frame (NDC, −1 bottom to 1 top)
+/// are the framing's — crown 0.90 and chin −0.80 (kHeadHeadroom, kHeadFill), or with hair its top
+/// 0.96 and the chin −0.84 (kHairHeadroom, kHairFill) —; and head_box spans chin to top.
+void ExpectTheMoviesHeadFraming(const face::FaceModel& model, const render::GltfSummary& summary) {
+  const std::vector<double> centre = Numbers(summary.extras.at("view_centre"));
+  ASSERT_EQ(centre.size(), 3u);
+  const double height = std::stod(summary.extras.at("view_height"));
+  const double fov = std::stod(summary.extras.at("view_fov_deg"));
+  const double t = std::tan(fov * std::numbers::pi / 360.0), distance = height / 2 / t;
+  const Eigen::Vector3d eye = 1000.0 * Eigen::Vector3d(centre[0], centre[1], centre[2] + distance);  // mm
+  auto ndc = [&](const Eigen::Vector3d& p) { return (p.y() - eye.y()) / ((eye.z() - p.z()) * t); };
+  const FaceLandmarks l = FindFaceLandmarks(model);
+  const bool hair = l.top.y() - l.crown.y() > 0.01 * (l.crown.y() - l.chin.y());
+  const double top = hair ? 1 - 2 * kHairHeadroom : 1 - 2 * kHeadHeadroom;
+  const double chin = top - 2 * (hair ? kHairFill : kHeadFill);
+  EXPECT_NEAR(ndc(hair ? l.top : l.crown), top, 0.01) << model.name();
+  EXPECT_NEAR(ndc(l.chin), chin, 0.01) << model.name();
+  EXPECT_NEAR(centre[0] * 1000, l.centre_x, 0.01);
+  const std::vector<double> box = Numbers(summary.extras.at("head_box"));
+  ASSERT_EQ(box.size(), 6u);
+  EXPECT_NEAR(box[1] * 1000, l.chin.y(), 0.01);
+  EXPECT_NEAR(box[4] * 1000, std::max(l.top.y(), l.crown.y()), 0.01);
+  EXPECT_GT(std::stod(summary.extras.at("view_width")) * 1000, 2 * l.half_width);  // the ears fit across
+}
+
+TEST_F(FaceGltfTest, TheSceneExtrasFrameTheHeadAsTheMovieDoes) {
+  const face::FaceModel& model = Model();
+  const std::vector<std::uint8_t> glb = FaceMotionGlb(model, PosturesMotion(model, 0.5, 30.0), {});
+  base::WriteFileAtomically(scratch_ / "view.glb", std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+  ExpectTheMoviesHeadFraming(model, render::ReadGlbSummary(scratch_ / "view.glb"));
 }
 
 TEST_F(FaceGltfTest, TheLinearTargetsReproduceRenderPositionsAndOnlyTheRigidGroupsDiffer) {
@@ -179,9 +224,9 @@ double MeasureTenSeconds(const face::FaceModel& model, const fs::path& folder) {
                 summary.view_bytes.count("image") ? summary.view_bytes.at("image") : 0, summary.vertex_count);
     for (int n : summary.target_stored_vertices) std::printf(" %d", n);
     std::printf("; %.3f s to encode\n", seconds);
-    if (!textures) {
-      EXPECT_LT(glb.size(), 2'000'000u);
-    }
+    // The mesh and motion well under 2 MB; the person face's textures (2048² skin) in ~2.4 MB.
+    EXPECT_LT(glb.size() - (summary.view_bytes.count("image") ? summary.view_bytes.at("image") : 0), 2'000'000u);
+    EXPECT_LT(glb.size(), 4'000'000u);
   }
   const MorphLinearisationError error = MeasureMorphLinearisation(model, LineariseFaceMorphs(model), motion);
   std::string group = "no rigid group";
@@ -211,6 +256,18 @@ TEST(FaceGltfDataTest, ThePersonFaceCarriesItsTexturesAndFitsTheSizeTarget) {
   EXPECT_GE(textured, 1);
   const std::set<std::string> modes(summary.alpha_modes.begin(), summary.alpha_modes.end());
   EXPECT_TRUE(modes.count("BLEND") || modes.count("MASK"));  // hair, lashes, brows are cut-outs or blended
+  // The opaque skin and tongue, and the eyes (whose transparent texels no drawn triangle
+  // samples), as JPEG; hair, brows, lashes and teeth need their alpha: PNG.
+  std::map<std::string, std::string> mime;
+  for (const auto& image : summary.image_data) mime[image.name] = image.mime_type;
+  for (const auto& [name, material] : std::map<std::string, std::string>{{"skin", "image/jpeg"}, {"hair", "image/png"}}) {
+    const auto& materials = model.topology().materials;
+    const auto m = std::find_if(materials.begin(), materials.end(), [&](const auto& x) { return x.name == name; });
+    ASSERT_NE(m, materials.end()) << name;
+    EXPECT_EQ(mime.at("texture" + std::to_string(m->texture)), material) << name;
+  }
+  EXPECT_LT(summary.view_bytes.at("image"), 3'000'000u);  // 9.1 MB of PNGs before
+  ExpectTheMoviesHeadFraming(model, summary);
   // The lower teeth turn with the jaw (Horn), which a morph target can only follow along the
   // chord: 2.28 mm at the widest posture, measured; the bound keeps it from growing unnoticed.
   EXPECT_LT(MeasureTenSeconds(model, scratch.path()), 3.0);

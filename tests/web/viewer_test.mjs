@@ -73,7 +73,7 @@ try {
     const v = await window.viafaceViewer.ready;
     return { duration: v.duration, frame: v.frameDuration, audioDuration: v.audio.duration,
              currentTime: v.audio.currentTime, paused: v.audio.paused, morphs: v.morphTargetCount,
-             background: v.background, face: v.faceScreenBox(), mouth: v.morphScreenBox() };
+             background: v.background, face: v.faceScreenBox(), mouth: v.morphScreenBox(), view: v.view };
   });
   const loadMs = performance.now() - loadStart;
   console.log(`page ${path.basename(page_file)} (${fs.statSync(page_file).size} bytes) ready in ${loadMs.toFixed(0)} ms; ` +
@@ -100,6 +100,11 @@ try {
   const open = await shoot(openTime, 'viewer-open.png');
 
   checkFaceOnScreen(rest, info.face, info.background);
+  if (info.view.fromExtras) {
+    // The glb's head view (viaface's head framing): chin to crown or hair fills 85–90 % of the height.
+    const fill = (info.face.y1 - info.face.y0) / rest.height;
+    check(fill > 0.75 && fill < 0.98, `framed by the glb's head view, the head fills ${(100 * fill).toFixed(0)} % of the view's height (75–98 %)`);
+  }
   checkMouthMoves(rest, open, info.mouth);
   await checkControls(page, info.duration);
   check(problems.length === 0, `no console error, page error or request for another file${problems.length ? ':\n  ' + problems.join('\n  ') : ''}`);

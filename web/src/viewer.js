@@ -101,23 +101,55 @@ function addLights(scene, center, radius) {
   place(new THREE.DirectionalLight(0xffffff, 1.4), 0.5, 2.0, -3.0);  // rim: behind, above
 }
 
-/** Camera on +z (glTF's front) at the distance where the box's height fills ~80 % of the view. */
-function frameCamera(camera, controls, box) {
+/** The glb's head view, or null: scene extras view_centre [x, y, z], view_height, view_width
+ *  (metres), view_fov_deg and head_box [x0, y0, z0, x1, y1, z1] (metres), which three.js puts in
+ *  gltf.scene.userData. viaface writes its movie's head framing there: seen with that field of
+ *  view from the distance where view_height fills the height, the head fills 85–90 % of it. */
+function headViewOf(extras) {
+  const c = extras?.view_centre, height = Number(extras?.view_height), width = Number(extras?.view_width);
+  if (!Array.isArray(c) || c.length !== 3 || !c.every(Number.isFinite) || !(height > 0)) return null;
+  const fov = Number(extras.view_fov_deg), b = extras.head_box;
+  const head = Array.isArray(b) && b.length === 6 && b.every(Number.isFinite)
+    ? new THREE.Box3(new THREE.Vector3(b[0], b[1], b[2]), new THREE.Vector3(b[3], b[4], b[5])) : null;
+  return { centre: new THREE.Vector3(c[0], c[1], c[2]), height, width: width > 0 ? width : 0,
+           fov: fov > 0 && fov < 120 ? fov : null, front: 0, head, fromExtras: true };
+}
+
+/** The view the camera frames: the glb's head view when it has one (a bust's cut edge then stays
+ *  below the frame), else the bounding box's height (/ 0.8, a margin), width and centre. */
+function viewOf(root) {
+  const head = headViewOf(root.userData);
+  if (head) return head;
+  const box = new THREE.Box3().setFromObject(root);
   const size = box.getSize(new THREE.Vector3());
-  const center = box.getCenter(new THREE.Vector3());
-  const radius = Math.max(size.length() / 2, 1e-6);
+  const centre = box.getCenter(new THREE.Vector3());
+  // The box's front face is size.z / 2 nearer the camera than its centre: framed at its depth.
+  return { centre, height: size.y / 0.8, width: size.x / 0.8, fov: null, front: size.z / 2, head: null, fromExtras: false };
+}
+
+/** Camera on +z (glTF's front) looking at the view's centre, at the distance where its height
+ *  (or its width, in a tall window) fills the view; the orbit turns about that centre. */
+function frameCamera(camera, controls, view) {
+  if (view.fov) camera.fov = view.fov;
   const fov = THREE.MathUtils.degToRad(camera.fov);
-  const fit = Math.max(size.y, size.x / camera.aspect) / 0.8;
-  const distance = fit / 2 / Math.tan(fov / 2) + size.z / 2;
-  camera.position.set(center.x, center.y, center.z + distance);
+  const fit = Math.max(view.height, view.width / camera.aspect, 1e-6);
+  const distance = fit / 2 / Math.tan(fov / 2) + view.front;
+  const radius = Math.max(view.height, view.width) / 2;
+  camera.position.set(view.centre.x, view.centre.y, view.centre.z + distance);
   camera.near = distance / 100;
   camera.far = distance * 100;
   camera.updateProjectionMatrix();
-  controls.target.copy(center);
+  controls.target.copy(view.centre);
   controls.minDistance = radius * 0.5;
   controls.maxDistance = distance * 6;
   controls.update();
-  return { center, radius };
+  return { center: view.centre.clone(), radius };
+}
+
+/** Whether a world point is part of the head: inside the head view's head box, or anywhere
+ *  when the glb has none. */
+function inHead(view, p) {
+  return !view.head || view.head.containsPoint(p);
 }
 
 /** The smallest time step among the clip's tracks: one frame of the movie. */
@@ -130,7 +162,7 @@ function frameDurationOf(clip) {
 }
 
 /** Screen box {x0, y0, x1, y1} in CSS pixels of the meshes' vertices (at their rest shape) that
- *  `keep(mesh, i)` selects. */
+ *  `keep(mesh, i, world)` selects (world: the vertex in world space). */
 function screenBoxOf(root, camera, canvas, keep) {
   const box = { x0: Infinity, y0: Infinity, x1: -Infinity, y1: -Infinity };
   const p = new THREE.Vector3();
@@ -139,8 +171,9 @@ function screenBoxOf(root, camera, canvas, keep) {
     if (!mesh.isMesh) return;
     const position = mesh.geometry.attributes.position;
     for (let i = 0; i < position.count; ++i) {
-      if (!keep(mesh, i)) continue;
-      p.fromBufferAttribute(position, i).applyMatrix4(mesh.matrixWorld).project(camera);
+      p.fromBufferAttribute(position, i).applyMatrix4(mesh.matrixWorld);
+      if (!keep(mesh, i, p)) continue;
+      p.project(camera);
       const x = (p.x + 1) / 2 * canvas.clientWidth, y = (1 - p.y) / 2 * canvas.clientHeight;
       box.x0 = Math.min(box.x0, x); box.x1 = Math.max(box.x1, x);
       box.y0 = Math.min(box.y0, y); box.y1 = Math.max(box.y1, y);
@@ -220,7 +253,8 @@ async function start() {
     }
   };
   show(0);
-  const { center, radius } = frameCamera(camera, controls, new THREE.Box3().setFromObject(gltf.scene));
+  const view = viewOf(gltf.scene);
+  const { center, radius } = frameCamera(camera, controls, view);
   addLights(scene, center, radius);
 
   await metadata;
@@ -295,7 +329,8 @@ async function start() {
     pause: () => audio.pause(),
     shownTime: () => shownTime,
     background: `#${new THREE.Color(kBackground).getHexString()}`,
-    faceScreenBox: () => screenBoxOf(gltf.scene, camera, canvas, () => true),
+    view: { centre: view.centre.toArray(), height: view.height, width: view.width, fov: camera.fov, fromExtras: view.fromExtras },
+    faceScreenBox: () => screenBoxOf(gltf.scene, camera, canvas, (mesh, i, p) => inHead(view, p)),
     morphScreenBox: () => morphScreenBox(gltf.scene, camera, canvas),
     morphTargetCount: (() => {
       let n = 0;
@@ -316,7 +351,10 @@ function showError(error) {
 
 // window.viafaceViewer.ready resolves to the viewer's handle (also merged into viafaceViewer):
 // { duration (s, the animation's), frameDuration (s), audio, seek(t) -> Promise, play(), pause(),
-//   shownTime(), background, faceScreenBox(), morphScreenBox(), morphTargetCount, three }.
+//   shownTime(), background, view { centre, height, width, fov, fromExtras } (what the camera
+//   frames: the glb's head view, or its bounding box), faceScreenBox() (of the head's vertices:
+//   those in the glb's head_box, or all),
+//   morphScreenBox(), morphTargetCount, three }.
 const viewer = {};
 viewer.ready = new Promise((resolve, reject) => {
   const run = () => start().then((handle) => resolve(Object.assign(viewer, handle)), (error) => {

@@ -1,5 +1,6 @@
-// glTF 2.0 binary (.glb) files of one animated mesh — materials, embedded PNG textures, morph
-// targets and one sampled animation — through tinygltf; and a summary read back from a file.
+// glTF 2.0 binary (.glb) files of one animated mesh — materials, embedded textures (JPEG where
+// no alpha is needed, PNG otherwise), morph targets and one sampled animation — through tinygltf;
+// and a summary read back from a file.
 // Generic: knows nothing of faces (synth/face_gltf.h makes the faces' scenes).
 #pragma once
 
@@ -13,6 +14,7 @@
 #include <variant>
 #include <vector>
 
+#include "viaface/render/jpeg_io.h"
 #include "viaface/render/mesh.h"
 
 namespace viaface::render {
@@ -38,22 +40,31 @@ struct GltfAnimation {
 };
 
 /// A value of the scene's extras (scenes[0].extras: three.js puts them in gltf.scene.userData,
-/// Blender in the scene's custom properties).
-using GltfExtraValue = std::variant<std::string, double>;
+/// Blender in the scene's custom properties): a string, a number or an array of numbers.
+using GltfExtraValue = std::variant<std::string, double, std::vector<double>>;
 
 /// Everything a .glb holds. Axes are glTF's: +y up, +z the front, +x the model's left.
 struct GltfScene {
   std::string name = "mesh";           // of the node and the mesh
-  MeshTopology topology;               // a primitive per non-empty part, all sharing one vertex buffer
+  MeshTopology topology;               // a primitive per drawn part (triangles, not "hidden"), one vertex buffer
   Eigen::Matrix3Xf positions;          // 3 × V rest positions, scene units
   Eigen::Matrix3Xf normals;            // 3 × V unit normals, or empty: ComputeVertexNormals of positions
   std::vector<GltfMorphTarget> morphs;  // names also in mesh.extras.targetNames (three.js, Blender)
   GltfAnimation animation;             // no frames: no animation
   double metres_per_unit = 1.0;        // positions, offsets and translations are scaled by it (mm: 0.001)
-  /// Embed the topology's textures as PNG (colour bled under transparent texels, as the renderer
-  /// does). false: materials without textures, their base colour multiplied by the mean colour
-  /// of the texture's visible texels, MASK materials made OPAQUE, BLEND ones given the mean alpha.
+  /// Embed the topology's textures (colour bled under transparent texels, as the renderer does).
+  /// false: materials without textures, their base colour multiplied by the mean colour of the
+  /// texture's visible texels, MASK materials made OPAQUE, BLEND ones given the mean alpha.
   bool textures = true;
+  /// A texture whose alpha changes nothing — it has none, only OPAQUE materials use it, or it is
+  /// 255 at every texel the mesh samples (the UV triangles of its parts and 1.5 texels around
+  /// them, which bilinear filtering reaches) — is embedded as JPEG with `jpeg` (image/jpeg, glTF
+  /// core), its MASK and BLEND materials made OPAQUE; the others as PNG (RGBA). false: all PNG.
+  bool jpeg_textures = true;
+  JpegOptions jpeg;
+  /// Largest side (texels) of an embedded texture: a larger one is scaled down to fit (area
+  /// average, aspect kept) before it is encoded. 0: textures at their own size.
+  int max_texture_size = 0;
   /// Morph targets are sparse accessors holding only the vertices with an offset component above
   /// this (scene units); the others count as not moving.
   float morph_tolerance = 0.0f;
@@ -79,6 +90,11 @@ struct GltfSummary {
   std::string generator;
   int nodes = 0, meshes = 0, primitives = 0, materials = 0, textures = 0, images = 0;
   std::vector<std::string> alpha_modes;         // per material
+  struct ImageData {
+    std::string name, mime_type;
+    std::vector<std::uint8_t> bytes;            // the embedded file (PNG or JPEG), undecoded
+  };
+  std::vector<ImageData> image_data;            // per image
   std::vector<bool> textured;                   // per material: has a baseColorTexture
   int vertex_count = 0;                         // of the first primitive of the first mesh
   Eigen::Matrix3Xf positions;                   // its POSITION, 3 × V, metres
@@ -93,7 +109,8 @@ struct GltfSummary {
   Eigen::MatrixXf weights;                      // keys × T of its weights channel, or empty
   Eigen::MatrixXf rotations;                    // keys × 4 (x, y, z, w) of its rotation channel, or empty
   Eigen::MatrixXf translations;                 // keys × 3, metres, of its translation channel, or empty
-  std::map<std::string, std::string> extras;    // scenes[0].extras: strings as they are, numbers as %.17g
+  /// scenes[0].extras: strings as they are, numbers as %.17g, arrays of numbers comma-separated.
+  std::map<std::string, std::string> extras;
   /// Bytes of the buffer views by what they hold: "mesh" (positions, normals, UVs, indices),
   /// "morph", "animation", "image".
   std::map<std::string, std::size_t> view_bytes;

@@ -27,4 +27,7 @@ std::vector<std::uint8_t> EncodePng(const Image& image, const std::filesystem::p
 /// corrupt file.
 Image ReadPng(const std::filesystem::path& path);
 
+/// ReadPng of a PNG file's bytes (e.g. one embedded in a glTF); `path` names it in errors.
+Image DecodePng(const std::vector<std::uint8_t>& bytes, const std::filesystem::path& path = "PNG image");
+
 }  // namespace viaface::render

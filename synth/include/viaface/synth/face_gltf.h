@@ -6,6 +6,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -24,7 +25,12 @@ struct FaceGlbOptions {
   /// weights, made by FaceMotionGlbArkit (FaceMotionGlb refuses it: it has no rig).
   enum class Morphs { kPca, kArkit } morphs = Morphs::kPca;
   std::string audio_file;  // the audio's file name beside the .glb (extras "audio"), or empty
-  bool textures = true;    // embed the face's textures (PNG); false: materials with mean colours
+  /// Embed the face's textures (JPEG where no alpha is needed, PNG otherwise: GltfScene's
+  /// jpeg_textures); false: materials with the textures' mean colours.
+  bool textures = true;
+  /// Largest side (texels) of an embedded texture, larger ones scaled down; 0: as they are (the
+  /// person face's skin is 2048², its other textures 512–1024²).
+  int max_texture_size = 0;
   /// Vertices whose offset in a target has no component above this (mm) are not stored in it
   /// (sparse accessors): 0.01 mm is far below what a viewer can show of a face filling a screen.
   double morph_tolerance_mm = 0.01;
@@ -60,10 +66,29 @@ struct MorphLinearisationError {
 MorphLinearisationError MeasureMorphLinearisation(const face::FaceModel& model, const FaceMorphBasis& basis,
                                                   const FaceMotion& motion);
 
+/// What a viewer should show of a face to frame it as the movie's head framing does (framing.h,
+/// Framing::kHead: crown — or the hair's top — to chin filling 85–90 % of the height), in the
+/// model's frame, mm: the point to look at and turn about, the field of view, and the height and
+/// width seen at that point's depth (a camera at distance d sees 2 d tan(fov / 2): d is the
+/// movie's camera distance; the width holds the ears with kWidthFill's margin, for tall windows).
+/// head: the head's box (chin to the hair's top, ear to ear, the depth of everything drawn).
+struct FaceView {
+  Eigen::Vector3d centre_mm = Eigen::Vector3d::Zero();
+  double height_mm = 0, width_mm = 0, fov_deg = 0;
+  Eigen::AlignedBox3d head;
+};
+/// FrameFace(model, kHead) at the default RenderOptions, front view. Throws as FindFaceLandmarks.
+FaceView HeadViewOfFace(const face::FaceModel& model);
+/// The view as scene extras, in metres: "view_centre" [x, y, z], "view_height", "view_width",
+/// "view_fov_deg" (degrees, vertical) and "head_box" [x0, y0, z0, x1, y1, z1]. web/src/viewer.js
+/// frames by them; without them it frames the bounding box.
+void AddViewExtras(const FaceView& view, render::GltfScene& scene);
+
 /// The .glb of a motion with the model's components (and blink) as morph targets, the head
 /// poses as the node's animation, scene extras naming the face, fps, frames, the morph kind, the
-/// scales σk ("coefficient_scales", comma-separated) and the audio file. options.morphs kArkit:
-/// UsageError (use FaceMotionGlbArkit). Asserts the motion's C matches the model.
+/// scales σk ("coefficient_scales", comma-separated), the audio file and the head view
+/// (AddViewExtras of HeadViewOfFace). options.morphs kArkit: UsageError (use FaceMotionGlbArkit).
+/// Asserts the motion's C matches the model.
 std::vector<std::uint8_t> FaceMotionGlb(const face::FaceModel& model, const FaceMotion& motion,
                                         const FaceGlbOptions& options);
 

@@ -20,6 +20,7 @@ struct MotionExports {
   std::string arkit_rig = "makehuman";      // face::LoadArkitRig: "makehuman" | "ict"
   std::filesystem::path assets;             // the rig's data folder (VIAFACE_ASSETS, ../shared/data)
   FaceGlbOptions::Morphs morphs = FaceGlbOptions::Morphs::kPca;
+  int max_texture_size = 0;                 // FaceGlbOptions::max_texture_size of the glb and the page
   /// The glb's audio beside it when the run already writes one (say --also wav); empty: the
   /// exports write OUT.wav themselves when the movie has sound.
   std::filesystem::path audio_beside;
