@@ -14,9 +14,11 @@
 #include "viaface/base/error.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/face/face_catalog.h"
+#include "viaface/render/gltf_writer.h"
 #include "viaface/synth/animate.h"
 #include "viaface/synth/face_gltf.h"
 #include "viaface/synth/face_motion.h"
+#include "viaface/synth/motion_exports.h"
 
 namespace viaface::tools {
 
@@ -25,6 +27,7 @@ namespace export_command {
 
 struct ExportArgs {
   std::string markers, audio, face = "auto", head = "natural", morphs = "pca", output, assets, skin, hair;
+  std::string arkit_rig = "makehuman";
   std::vector<std::string> head_markers, ignore_markers;
   double fps = 60.0;
   bool no_textures = false;
@@ -45,11 +48,9 @@ void RunExport(const ExportArgs& args, const GlobalOptions& global) {
   if (output.extension() != ".glb")
     throw UsageError("-o '" + args.output + "': export writes glTF binaries, so the output must end in .glb");
   synth::FaceGlbOptions glb;
-  if (args.morphs == "arkit") glb.morphs = synth::FaceGlbOptions::Morphs::kArkit;
-  else if (args.morphs != "pca") throw UsageError("--morphs '" + args.morphs + "': expected pca or arkit");
-  if (glb.morphs == synth::FaceGlbOptions::Morphs::kArkit)
-    throw UsageError("--morphs arkit: the ARKit rig and its solved weights are not yet available to export; use "
-                     "--morphs pca");
+  glb.morphs = ParseMorphs(args.morphs);
+  if (args.arkit_rig != "makehuman" && args.arkit_rig != "ict")
+    throw UsageError("--arkit-rig '" + args.arkit_rig + "': expected makehuman or ict");
   glb.textures = !args.no_textures;
 
   synth::AnimateOptions options;
@@ -82,12 +83,13 @@ void RunExport(const ExportArgs& args, const GlobalOptions& global) {
   options.progress = [&](int done, int total) { progress.Update(done, total); };
   const synth::FaceMotion motion = synth::FaceMotionOfDrive(model, drive, options);
   progress.Done();
-  const std::vector<std::uint8_t> bytes = synth::FaceMotionGlb(model, motion, glb);
+  const std::vector<std::uint8_t> bytes =
+      synth::MotionGlb(model, motion, glb, args.arkit_rig, face::FindAssetsDir(args.assets));
   base::WriteFileAtomically(output, std::string_view(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
   if (audio_copy) audio_copy->Commit();
 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const int targets = model.component_count() + (model.blink_shape().size() > 0 ? 1 : 0);
+  const int targets = render::ReadGlbSummary(output).target_count;
   if (!global.quiet) {
     std::fprintf(stderr, "viaface: wrote %s: %d frames, %.3f s at %g fps, face '%s', %d morph targets, %zu bytes%s%s, %.2f s\n",
                  args.output.c_str(), motion.frames(), motion.duration_s(), motion.fps, model.name().c_str(), targets,
@@ -115,8 +117,12 @@ void AddExportCommand(CLI::App& app, const GlobalOptions& global) {
       ->capture_default_str();
   cmd->add_option("--assets", args->assets,
                   "Third-party data folder of ict and makehuman (default: $VIAFACE_ASSETS, then the user data dir)");
+  cmd->add_option("--arkit-rig", args->arkit_rig, "With --morphs arkit: the rig, makehuman or ict")
+      ->capture_default_str();
   cmd->add_option("--morphs", args->morphs,
-                  "Morph targets: pca (the face's components, 7 weights a frame, plus blink) or arkit (not yet)")
+                  "Morph targets: pca (the face's components, 7 signed weights a frame, plus blink), pca-split (each "
+                  "component as pcK+ and pcK-, weights in [0, 1], for Blender) or arkit (the ARKit rig's 52 shapes, "
+                  "weights solved from the markers)")
       ->capture_default_str();
   cmd->add_flag("--no-textures", args->no_textures, "Leave the textures out (materials get their mean colour)");
   cmd->add_option("--head", args->head, "Head motion: natural, fixed, or scaled:K")->capture_default_str();

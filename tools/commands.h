@@ -78,6 +78,8 @@ struct MotionExportArgs {
   std::string arkit_rig = "makehuman", morphs = "pca";
 };
 void AddExportOptions(CLI::App& command, MotionExportArgs& args);
+/// --morphs: "pca" | "pca-split" | "arkit"; UsageError otherwise.
+synth::FaceGlbOptions::Morphs ParseMorphs(const std::string& text);
 /// The exports of `kinds` (names AddMotionExport does not know are left for the caller) beside
 /// `output`, with the rig's data from --assets (FindAssetsDir). UsageError for a bad --arkit-rig
 /// or --morphs.

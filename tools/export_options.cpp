@@ -16,8 +16,17 @@ void AddExportOptions(CLI::App& command, MotionExportArgs& args) {
   command
       .add_option("--morphs", args.morphs,
                   "Morph targets of --also glb and web: pca (the face's principal components, the paper's 7 weights a "
-                  "frame) or arkit (the ARKit rig's 52 shapes with the solved weights)")
+                  "frame, signed), pca-split (each component as pcK+ and pcK-, every weight in [0, 1]: for Blender, "
+                  "whose glTF importer clamps negative weights) or arkit (the ARKit rig's 52 shapes with the solved "
+                  "weights)")
       ->capture_default_str();
+}
+
+synth::FaceGlbOptions::Morphs ParseMorphs(const std::string& text) {
+  if (text == "pca") return synth::FaceGlbOptions::Morphs::kPca;
+  if (text == "pca-split") return synth::FaceGlbOptions::Morphs::kPcaSplit;
+  if (text == "arkit") return synth::FaceGlbOptions::Morphs::kArkit;
+  throw UsageError("--morphs '" + text + "': expected pca, pca-split or arkit");
 }
 
 synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const std::filesystem::path& output,
@@ -28,9 +37,7 @@ synth::MotionExports ParseExports(const std::vector<std::string>& kinds, const s
   if (args.arkit_rig != "makehuman" && args.arkit_rig != "ict")
     throw UsageError("--arkit-rig '" + args.arkit_rig + "': expected makehuman or ict");
   exports.arkit_rig = args.arkit_rig;
-  if (args.morphs == "pca") exports.morphs = synth::FaceGlbOptions::Morphs::kPca;
-  else if (args.morphs == "arkit") exports.morphs = synth::FaceGlbOptions::Morphs::kArkit;
-  else throw UsageError("--morphs '" + args.morphs + "': expected pca or arkit");
+  exports.morphs = ParseMorphs(args.morphs);
   if (exports.any()) exports.assets = face::FindAssetsDir(assets);
   return exports;
 }

@@ -1,5 +1,6 @@
 #include "viaface/synth/face_gltf.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
 #include <cstdio>
@@ -14,7 +15,40 @@ namespace {
 constexpr double kMetresPerMm = 0.001;
 
 std::string_view MorphsName(FaceGlbOptions::Morphs morphs) {
-  return morphs == FaceGlbOptions::Morphs::kPca ? "pca" : "arkit";
+  switch (morphs) {
+    case FaceGlbOptions::Morphs::kPca: return "pca";
+    case FaceGlbOptions::Morphs::kPcaSplit: return "pca-split";
+    case FaceGlbOptions::Morphs::kArkit: return "arkit";
+  }
+  return "pca";
+}
+
+// kPcaSplit (face_gltf.h): component k becomes pcK+ and pcK−, scaled so the motion's weights fit
+// [0, 1]; the blink stays as it is.
+void SplitComponents(FaceMorphBasis& basis, Eigen::MatrixXf& weights) {
+  const Eigen::Index components = basis.scale.size();
+  FaceMorphBasis split;
+  split.rest = basis.rest;
+  Eigen::MatrixXf split_weights(weights.rows(), weights.cols() + components);
+  for (Eigen::Index k = 0; k < components; ++k) {
+    const float largest = std::max(1.0f, weights.col(k).cwiseAbs().maxCoeff());
+    split.names.push_back(basis.names[k] + "+");
+    split.names.push_back(basis.names[k] + "-");
+    split.deltas.push_back(largest * basis.deltas[k]);
+    split.deltas.push_back(-largest * basis.deltas[k]);
+    split_weights.col(2 * k) = (weights.col(k) / largest).cwiseMax(0.0f);
+    split_weights.col(2 * k + 1) = (-weights.col(k) / largest).cwiseMax(0.0f);
+  }
+  for (Eigen::Index t = components; t < weights.cols(); ++t) {
+    split.names.push_back(basis.names[t]);
+    split.deltas.push_back(basis.deltas[t]);
+    split_weights.col(components + t) = weights.col(t);
+  }
+  split.scale = basis.scale;
+  for (Eigen::Index k = 0; k < components; ++k)
+    split.scale[k] *= std::max(1.0f, weights.col(k).cwiseAbs().maxCoeff());
+  basis = std::move(split);
+  weights = std::move(split_weights);
 }
 
 /// What every face glb shares: the motion's head poses and fps, the options, the extras.
@@ -95,16 +129,17 @@ MorphLinearisationError MeasureMorphLinearisation(const face::FaceModel& model, 
 
 std::vector<std::uint8_t> FaceMotionGlb(const face::FaceModel& model, const FaceMotion& motion,
                                         const FaceGlbOptions& options) {
-  if (options.morphs != FaceGlbOptions::Morphs::kPca)
-    throw UsageError("--morphs arkit needs the face's ARKit rig and solved weights (FaceMotionGlbArkit); not yet "
-                     "available for face '" + model.name() + "'");
+  if (options.morphs == FaceGlbOptions::Morphs::kArkit)
+    throw UsageError("--morphs arkit needs the face's ARKit rig and solved weights (FaceMotionGlbArkit)");
   assert(motion.coefficients.cols() == model.component_count());
-  const FaceMorphBasis basis = LineariseFaceMorphs(model);
+  FaceMorphBasis basis = LineariseFaceMorphs(model);
+  Eigen::MatrixXf weights = FaceMorphWeights(basis, motion);
+  if (options.morphs == FaceGlbOptions::Morphs::kPcaSplit) SplitComponents(basis, weights);
   render::GltfScene scene = FaceScene(model.name(), motion, options);
   scene.topology = model.topology();
   scene.positions = basis.rest;
   for (std::size_t t = 0; t < basis.names.size(); ++t) scene.morphs.push_back({basis.names[t], basis.deltas[t]});
-  scene.animation.weights = FaceMorphWeights(basis, motion);
+  scene.animation.weights = std::move(weights);
   std::string scales;
   for (Eigen::Index k = 0; k < basis.scale.size(); ++k) {
     char text[32];

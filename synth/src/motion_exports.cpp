@@ -39,7 +39,20 @@ std::vector<std::uint8_t> WavBytes(const corpus::Audio& audio) {
 
 std::string Message(const std::exception& e) { return e.what(); }
 
+std::vector<std::uint8_t> ArkitGlb(const face::ArkitRig& rig, const ArkitTrack& track, const FaceMotion& motion,
+                                   const FaceGlbOptions& options, const std::filesystem::path& assets) {
+  const ArkitMeshMorphs morphs = ArkitMeshMorphsOfRig(rig, assets);
+  return FaceMotionGlbArkit(morphs, ArkitTargetWeights(morphs, track.weights), motion, options);
+}
+
 }  // namespace
+
+std::vector<std::uint8_t> MotionGlb(const face::FaceModel& model, const FaceMotion& motion, const FaceGlbOptions& options,
+                                    const std::string& arkit_rig, const std::filesystem::path& assets) {
+  if (options.morphs != FaceGlbOptions::Morphs::kArkit) return FaceMotionGlb(model, motion, options);
+  const face::ArkitRig rig = face::LoadArkitRig(arkit_rig, assets);
+  return ArkitGlb(rig, SolveArkitTrack(rig, model, motion), motion, options, assets);
+}
 
 std::filesystem::path MotionExports::File(std::string_view suffix) const {
   return std::filesystem::path(stem.string() + std::string(suffix));
@@ -147,12 +160,7 @@ ExportOutcome WriteMotionExports(const MotionExports& exports, const face::FaceM
       FaceGlbOptions options;
       options.morphs = exports.morphs;
       options.audio_file = audio_file.filename().string();
-      if (arkit_morphs) {
-        const ArkitMeshMorphs morphs = ArkitMeshMorphsOfRig(*rig, exports.assets);
-        glb = FaceMotionGlbArkit(morphs, ArkitTargetWeights(morphs, arkit->weights), motion, options);
-      } else {
-        glb = FaceMotionGlb(model, motion, options);
-      }
+      glb = arkit_morphs ? ArkitGlb(*rig, *arkit, motion, options, exports.assets) : FaceMotionGlb(model, motion, options);
       if (has_audio) wav = WavBytes(motion.audio);
       if (!exports.glb) return;
       commit(exports.File(".glb"), Bytes(glb));

@@ -11,6 +11,7 @@
 
 #include "cli_fixture.h"
 #include "run_viaface.h"
+#include "test_assets.h"
 #include "viaface/base/project_data.h"
 #include "viaface/render/gltf_writer.h"
 
@@ -74,15 +75,35 @@ TEST_F(ExportCliTest, AGlbOfTheMarkersHoldsTheirFramesTargetsAndHeadChannelsWith
   EXPECT_EQ(summary.extras.at("audio"), "take.wav");
   ASSERT_TRUE(fs::is_regular_file(Dir() / "take.wav"));
   EXPECT_EQ(Bytes(Dir() / "take.wav"), Bytes(wav));
+
+  // pca-split: each component as pcK+ and pcK-, every weight in [0, 1] (for Blender).
+  const fs::path split = Dir() / "split.glb";
+  const auto split_run = RunViaface("export --face builtin --markers " + Quote(Markers()) + " --morphs pca-split -o " +
+                                    Quote(split));
+  ASSERT_EQ(split_run.exit_code, 0) << split_run.output;
+  const viaface::render::GltfSummary halves = viaface::render::ReadGlbSummary(split);
+  EXPECT_EQ(halves.target_count, 15);
+  EXPECT_EQ(halves.target_names[0], "pc1+");
+  EXPECT_EQ(halves.target_names[1], "pc1-");
+  EXPECT_GE(halves.weights.minCoeff(), 0.0f);
+  EXPECT_LE(halves.weights.maxCoeff(), 1.0f + 1e-6f);
+  EXPECT_EQ(halves.extras.at("morphs"), "pca-split");
 }
 
 TEST_F(ExportCliTest, TheKhronosValidatorFindsNoErrorInTheGlb) {
-  // gltf-validator from npm: web/node_modules (the project's setup), or a node_modules folder in
-  // VIAFACE_GLTF_VALIDATOR.
-  fs::path modules = viaface::base::ProjectDataDir().parent_path() / "web" / "node_modules";
-  if (const char* dir = std::getenv("VIAFACE_GLTF_VALIDATOR")) modules = dir;
-  if (std::system("command -v node >/dev/null 2>&1") != 0) GTEST_SKIP() << "node not installed";
-  if (!fs::is_directory(modules / "gltf-validator")) GTEST_SKIP() << "no gltf-validator in " << modules;
+  // gltf-validator from npm: the build tree's web/node_modules (web/CMakeLists.txt), or the
+  // node_modules folder VIAFACE_NODE_MODULES names. Skipped without them, but not in CI.
+  fs::path modules = fs::path(VIAFACE_BINARY).parent_path().parent_path() / "web" / "node_modules";
+  if (const char* dir = std::getenv("VIAFACE_NODE_MODULES"); dir != nullptr && *dir != '\0') modules = dir;
+  const bool required = viaface::testing::AssetsRequired();
+  if (std::system("command -v node >/dev/null 2>&1") != 0) {
+    if (required) FAIL() << "node is not installed (VIAFACE_REQUIRE_ASSETS is set)";
+    GTEST_SKIP() << "node not installed";
+  }
+  if (!fs::is_directory(modules / "gltf-validator")) {
+    if (required) FAIL() << "no gltf-validator in " << modules << " (VIAFACE_REQUIRE_ASSETS is set)";
+    GTEST_SKIP() << "no gltf-validator in " << modules;
+  }
   const fs::path glb = Dir() / "valid.glb";
   const auto run = RunViaface("export --face builtin --markers " + Quote(Markers()) + " -o " + Quote(glb));
   ASSERT_EQ(run.exit_code, 0) << run.output;
@@ -110,8 +131,10 @@ TEST_F(ExportCliTest, BadInputIsOneLineAndWritesNothing) {
   refused("--face nosuch --markers " + Quote(Markers()) + " -o " + Quote(glb), 1, "nosuch");
   std::ofstream(Dir() / "garbage.csv") << "garbage\n";
   refused("--face builtin --markers " + Quote(Dir() / "garbage.csv") + " -o " + Quote(glb), 1, "garbage.csv");
-  refused("--face builtin --markers " + Quote(Markers()) + " --morphs arkit -o " + Quote(glb), 2, "arkit");
-  refused("--face builtin --markers " + Quote(Markers()) + " --morphs blend -o " + Quote(glb), 2, "pca or arkit");
+  refused("--face builtin --markers " + Quote(Markers()) + " --morphs arkit --arkit-rig blender -o " + Quote(glb), 2,
+          "expected makehuman or ict");
+  refused("--face builtin --markers " + Quote(Markers()) + " --morphs blend -o " + Quote(glb), 2,
+          "pca, pca-split or arkit");
   // A missing audio file is refused before anything is written.
   refused("--face builtin --markers " + Quote(Markers()) + " --audio " + Quote(Dir() / "none.wav") + " -o " +
               Quote(glb),

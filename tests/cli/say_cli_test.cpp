@@ -11,6 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include <nlohmann/json.hpp>
+
 #include "cli_fixture.h"
 #include "run_viaface.h"
 #include "test_assets.h"
@@ -22,6 +24,7 @@
 #include "viaface/corpus/marker_file.h"
 #include "viaface/face/builtin_head.h"
 #include "viaface/face/face_model.h"
+#include "viaface/render/gltf_writer.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/render/renderer.h"
 #include "viaface/synth/codex_training.h"
@@ -29,6 +32,8 @@
 #include "viaface/synth/face_acoustics.h"
 #include "viaface/synth/framing.h"
 #include "viaface/synth/gestural_model.h"
+#include "viaface/face/arkit_rig.h"
+#include "viaface/synth/arkit_export.h"
 #include "viaface/synth/say.h"
 #include "viaface/synth/viapoint_coding.h"
 
@@ -521,6 +526,147 @@ TEST_F(SayCliTest, AudioFromTheFaceIsRefusedClearlyWhenTheModelDoesNotFit) {
 
 // The one test that uses the default codex: the first run builds the default English corpus and
 // codex into $VIAFACE_CACHE (about a minute on 2 cores), later runs find them cached.
+
+// --also visemes and glb: every file is made from the movie's own motion and phones, on the
+// movie's clock (the viseme events within the movie, the glb's animation as long as the movie,
+// the audio beside it the movie's audio).
+TEST_F(SayCliTest, VisemeTracksAndGlbFollowTheMovie) {
+  const fs::path movie = Dir() / "export.mp4";
+  const auto run = RunViaface("say --face builtin \"Bob bought a big bag of apples.\" --head fixed --preset ultrafast "
+                              "--size 160x120 --also visemes,glb,textgrid --codex " + Quote(EnglishCodex()) + " -o " +
+                              Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  const double duration = info.video_frames / 60.0;
+  const std::string stem = (Dir() / "export").string();
+
+  // Azure: one event per phone, IDs 0–21, offsets increasing inside the movie, the phones' own.
+  const corpus::Labels labels = corpus::ReadLabels(stem + ".TextGrid");
+  const auto& phones = labels.Find("phones")->labels;
+  const nlohmann::json azure = nlohmann::json::parse(Contents(stem + ".azure.json"));
+  ASSERT_EQ(azure.size(), phones.size());
+  for (std::size_t i = 0; i < azure.size(); ++i) {
+    const int id = azure[i]["visemeId"];
+    EXPECT_TRUE(id >= 0 && id <= 21) << i;
+    EXPECT_NEAR(azure[i]["audioOffsetMs"].get<double>(), 1000 * phones[i].start_s, 1.0) << i;
+    if (phones[i].text == "b") {
+      EXPECT_EQ(id, 21) << i;  // p b m
+    }
+    if (phones[i].text == "pau") {
+      EXPECT_EQ(id, 0) << i;
+    }
+  }
+  // Polly: JSON lines, viseme marks in ms.
+  std::istringstream polly(Contents(stem + ".polly.jsonl"));
+  int visemes = 0;
+  for (std::string line; std::getline(polly, line);) {
+    const nlohmann::json mark = nlohmann::json::parse(line);
+    if (mark["type"] != "viseme") continue;
+    ++visemes;
+    EXPECT_LE(mark["time"].get<int>(), 1000 * duration);
+  }
+  EXPECT_EQ(visemes, static_cast<int>(phones.size()));
+  // Rhubarb: the last line is the movie's end, X.
+  const std::string tsv = Contents(stem + ".rhubarb.tsv");
+  char end[32];
+  std::snprintf(end, sizeof end, "%.2f\tX\n", std::floor(duration * 100) / 100);
+  EXPECT_TRUE(tsv.ends_with(end)) << tsv;
+  const nlohmann::json rhubarb = nlohmann::json::parse(Contents(stem + ".rhubarb.json"));
+  EXPECT_EQ(rhubarb["metadata"]["soundFile"], "export.wav");
+  // Oculus: a row a frame.
+  EXPECT_EQ(Lines(Contents(stem + ".oculus.csv")), info.video_frames + 1);
+
+  // glb: the 7 components and the blink as morph targets, the animation as long as the movie.
+  const render::GltfSummary glb = render::ReadGlbSummary(stem + ".glb");
+  EXPECT_EQ(glb.target_count, 8);
+  EXPECT_EQ(glb.target_names.back(), "blink");
+  EXPECT_NEAR(glb.animation_duration_s, duration, 1.0 / 60.0);
+  EXPECT_EQ(glb.extras.at("audio"), "export.wav");
+  const corpus::Audio beside = corpus::ReadAudio(stem + ".wav");
+  EXPECT_NEAR(beside.duration_s(), info.audio_duration_s, 0.03);
+}
+
+// viaface ARGS (not quiet) with `environment` before it, e.g. "VIAFACE_WEB_BUNDLE=/nowhere".
+viaface::testing::RunResult RunWithEnvironment(const std::string& environment, const std::string& args) {
+  const std::string command = environment + " " + std::string(VIAFACE_BINARY) + " " + args + " 2>&1";
+  viaface::testing::RunResult result;
+  FILE* pipe = ::popen(command.c_str(), "r");
+  char buffer[4096];
+  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
+  const int status = ::pclose(pipe);
+  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return result;
+}
+
+// An export name say does not know is a usage error before anything is made; an export that
+// cannot be made (the web viewer not installed, the ARKit rig's data missing) is warned of before
+// rendering and is an error after it (exit 1), and the movie and the other files are still written.
+TEST_F(SayCliTest, ExportsThatCannotBeMadeAreErrorsButTheMovieStays) {
+  const std::string say = "say --face builtin \"Papa may buy a map.\" --audio none --preset ultrafast --size 160x120 "
+                          "--codex " + Quote(EnglishCodex());
+  const auto unknown = RunViaface(say + " --also glb,fbx -o " + Quote(Dir() / "unknown.mp4"));
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--also 'fbx'"), std::string::npos) << unknown.output;
+  EXPECT_NE(unknown.output.find("arkit, visemes, glb, web"), std::string::npos) << unknown.output;
+  EXPECT_FALSE(fs::exists(Dir() / "unknown.mp4"));
+
+  const auto bad_rig = RunViaface(say + " --also arkit --arkit-rig blender -o " + Quote(Dir() / "rig.mp4"));
+  EXPECT_EQ(bad_rig.exit_code, 2) << bad_rig.output;
+  EXPECT_NE(bad_rig.output.find("expected makehuman or ict"), std::string::npos) << bad_rig.output;
+  EXPECT_FALSE(fs::exists(Dir() / "rig.mp4"));
+
+  const fs::path web = Dir() / "web.mp4";
+  const auto no_viewer = RunWithEnvironment("VIAFACE_WEB_BUNDLE=" + Quote(Dir() / "no-bundle.js"),
+                                            say + " --also glb,web -o " + Quote(web));
+  EXPECT_EQ(no_viewer.exit_code, 1) << no_viewer.output;
+  EXPECT_NE(no_viewer.output.find("viaface: warning: --also web:"), std::string::npos) << no_viewer.output;
+  EXPECT_NE(no_viewer.output.find("viaface: error: --also web:"), std::string::npos) << no_viewer.output;
+  EXPECT_NE(no_viewer.output.find("no-bundle.js"), std::string::npos) << no_viewer.output;
+  EXPECT_TRUE(render::ProbeMovie(web).has_video);
+  EXPECT_TRUE(fs::is_regular_file(Dir() / "web.glb"));
+  EXPECT_FALSE(fs::exists(Dir() / "web.html"));
+
+  const fs::path arkit = Dir() / "arkit.mp4";
+  const auto no_rig = RunWithEnvironment("VIAFACE_ASSETS=", say + " --assets " + Quote(Dir() / "no-assets") +
+                                                                " --also arkit,visemes -o " + Quote(arkit));
+  EXPECT_EQ(no_rig.exit_code, 1) << no_rig.output;
+  EXPECT_NE(no_rig.output.find("viaface: error: --also arkit:"), std::string::npos) << no_rig.output;
+  EXPECT_NE(no_rig.output.find("no-assets"), std::string::npos) << no_rig.output;
+  EXPECT_TRUE(render::ProbeMovie(arkit).has_video);
+  EXPECT_TRUE(fs::is_regular_file(Dir() / "arkit.rhubarb.tsv"));
+  EXPECT_FALSE(fs::exists(Dir() / "arkit.arkit.csv"));
+}
+
+// --also arkit on the person face: Live Link Face's CSV, a row a frame, every weight in [0, 1],
+// the fit reported; and --morphs arkit puts the rig's 52 shapes in the glb with those weights.
+class SayExportsDataTest : public SayCliTest {};
+TEST_F(SayExportsDataTest, ArkitWeightsAndArkitMorphsForThePersonFace) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  const fs::path movie = Dir() / "arkit.mp4";
+  const auto run = RunWithEnvironment("VIAFACE_ASSETS=" + Quote(assets),
+                                      "say --face person \"Bob bought a big bag of apples.\" --preset ultrafast "
+                                      "--size 160x120 --also arkit,glb --morphs arkit --codex " +
+                                          Quote(EnglishCodex()) + " -o " + Quote(movie));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("ARKit fit on rig 'makehuman': "), std::string::npos) << run.output;
+  const render::MovieInfo info = render::ProbeMovie(movie);
+  const std::string stem = (Dir() / "arkit").string();
+  const synth::LiveLinkCsv csv = synth::ParseLiveLinkCsv(Contents(stem + ".arkit.csv"), 60.0, stem + ".arkit.csv");
+  ASSERT_EQ(csv.track.weights.rows(), info.video_frames);
+  EXPECT_GE(csv.track.weights.minCoeff(), 0.0);
+  EXPECT_LE(csv.track.weights.maxCoeff(), 1.0);
+  const int jaw = viaface::face::ArkitShapeIndex("jawOpen");
+  EXPECT_GT(csv.track.weights.col(jaw).maxCoeff(), 0.2) << "the jaw never opens";
+  const nlohmann::json json = nlohmann::json::parse(Contents(stem + ".arkit.json"));
+  EXPECT_EQ(json["frames"], info.video_frames);
+  const render::GltfSummary glb = render::ReadGlbSummary(stem + ".glb");
+  EXPECT_EQ(glb.target_count, 52);
+  EXPECT_EQ(glb.target_names.front(), "eyeBlinkLeft");
+  EXPECT_NEAR(glb.animation_duration_s, info.video_frames / 60.0, 1.0 / 60.0);
+  ASSERT_EQ(glb.weights.cols(), 52);
+  EXPECT_GE(glb.weights.minCoeff(), 0.0f);
+}
+
 TEST(SayDefaultCodexCliTest, TheBirchCanoeSentenceOnAFreshMachine) {
   const fs::path dir = viaface::testing::ScratchDir("say-default");
   const fs::path movie = dir / "say.mp4";

@@ -86,6 +86,35 @@ TEST_F(FaceGltfTest, AGlbRoundTripHoldsTheComponentsTheMeanFaceAndTheMotion) {
   EXPECT_EQ(summary.extras.at("face"), model.name());
 }
 
+// pca-split gives every frame the same shape as pca (the halves recompose the signed weight),
+// with every weight in [0, 1].
+TEST_F(FaceGltfTest, SplitComponentsGiveTheSameShapesWithWeightsInTheUnitRange) {
+  const face::FaceModel& model = Model();
+  const FaceMotion motion = PosturesMotion(model, 2.0, 30.0);
+  auto summary_of = [&](FaceGlbOptions::Morphs morphs, const char* name) {
+    FaceGlbOptions options;
+    options.morphs = morphs;
+    options.morph_tolerance_mm = 0;  // every vertex stored: the sums compare exactly
+    const std::vector<std::uint8_t> glb = FaceMotionGlb(model, motion, options);
+    base::WriteFileAtomically(scratch_ / name, std::string_view(reinterpret_cast<const char*>(glb.data()), glb.size()));
+    return render::ReadGlbSummary(scratch_ / name);
+  };
+  const render::GltfSummary signed_ = summary_of(FaceGlbOptions::Morphs::kPca, "signed.glb");
+  const render::GltfSummary split = summary_of(FaceGlbOptions::Morphs::kPcaSplit, "split.glb");
+  const int components = model.component_count();
+  ASSERT_EQ(split.target_count, signed_.target_count + components);
+  EXPECT_LT(signed_.weights.minCoeff(), -0.1f) << "the motion should need negative weights";
+  EXPECT_GE(split.weights.minCoeff(), 0.0f);
+  EXPECT_LE(split.weights.maxCoeff(), 1.0f + 1e-6f);
+  auto shape = [](const render::GltfSummary& s, int key) {
+    Eigen::Matrix3Xf p = s.positions;
+    for (int t = 0; t < s.target_count; ++t) p += s.weights(key, t) * s.target_deltas[t];
+    return p;
+  };
+  for (int key = 0; key < signed_.weights.rows(); key += 7)
+    EXPECT_LT((shape(split, key) - shape(signed_, key)).cwiseAbs().maxCoeff(), 1e-6f) << "key " << key;  // metres
+}
+
 TEST_F(FaceGltfTest, TheLinearTargetsReproduceRenderPositionsAndOnlyTheRigidGroupsDiffer) {
   const face::FaceModel& model = Model();
   const FaceMotion motion = PosturesMotion(model, 4.0, 30.0);

@@ -4,6 +4,9 @@
 // lasts as long as the animation (within one frame); play, scrub and speed work and keep the face
 // on the audio clock. Screenshots (PNG) go to --screenshots.
 //   node viewer_test.mjs PAGE.html --rest 0.2 --open 1.0 --screenshots DIR
+//   node viewer_test.mjs PAGE.html --phones SAY.TextGrid --screenshots DIR --prefix say
+// With --phones (a TextGrid whose first tier is the phones, as `say --also textgrid` writes it):
+// rest is the middle of the first pause, open the middle of the longest open vowel.
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
@@ -17,17 +20,36 @@ const { values, positionals } = parseArgs({
   options: {
     rest: { type: 'string', default: '0' },
     open: { type: 'string' },
+    phones: { type: 'string' },
+    prefix: { type: 'string', default: 'viewer' },
     screenshots: { type: 'string' },
     width: { type: 'string', default: '960' },
     height: { type: 'string', default: '720' },
   },
 });
-if (positionals.length !== 1 || values.open === undefined || !values.screenshots) {
-  console.error('usage: node viewer_test.mjs PAGE.html --rest T --open T --screenshots DIR');
+if (positionals.length !== 1 || (values.open === undefined) === (values.phones === undefined) || !values.screenshots) {
+  console.error('usage: node viewer_test.mjs PAGE.html (--rest T --open T | --phones F.TextGrid) --screenshots DIR');
   process.exit(2);
 }
 const page_file = path.resolve(positionals[0]);
-const restTime = Number(values.rest), openTime = Number(values.open);
+
+/** Rest (first pause) and open-vowel (longest aa ae ah aw ay) times from a TextGrid's first tier. */
+function timesFromPhones(file) {
+  const text = fs.readFileSync(file, 'utf8');
+  const tier = text.split(/item \[\d+\]:/)[1] ?? '';
+  const intervals = [...tier.matchAll(/xmin = ([\d.e+-]+)\s*\n\s*xmax = ([\d.e+-]+)\s*\n\s*text = "([^"]*)"/g)]
+    .map((m) => ({ start: Number(m[1]), end: Number(m[2]), phone: m[3] }));
+  const pause = intervals.find((i) => i.phone === 'pau');
+  const open = intervals.filter((i) => ['aa', 'ae', 'ah', 'aw', 'ay', 'a', 'a:'].includes(i.phone))
+    .sort((a, b) => (b.end - b.start) - (a.end - a.start))[0];
+  if (!pause || !open) {
+    console.error(`FAILED: ${file} has no pause or no open vowel in its first tier`);
+    process.exit(1);
+  }
+  return [(pause.start + pause.end) / 2, (open.start + open.end) / 2];
+}
+const [restTime, openTime] = values.phones ? timesFromPhones(values.phones) : [Number(values.rest), Number(values.open)];
+if (values.phones) console.log(`rest at ${restTime.toFixed(3)} s, open vowel at ${openTime.toFixed(3)} s (${values.phones})`);
 const viewport = { width: Number(values.width), height: Number(values.height) };
 const chromiumPath = process.env.VIAFACE_CHROMIUM || '/usr/bin/chromium';
 if (!fs.existsSync(chromiumPath)) skip(`no Chromium at ${chromiumPath} (Debian package chromium; tools/test.sh installs it)`);
@@ -96,8 +118,8 @@ try {
     console.log(`screenshot ${file} at t = ${shown.toFixed(3)} s`);
     return decodePng(png);
   };
-  const rest = await shoot(restTime, 'viewer-rest.png');
-  const open = await shoot(openTime, 'viewer-open.png');
+  const rest = await shoot(restTime, `${values.prefix}-rest.png`);
+  const open = await shoot(openTime, `${values.prefix}-open.png`);
 
   checkFaceOnScreen(rest, info.face, info.background);
   checkMouthMoves(rest, open, info.mouth);

@@ -22,7 +22,12 @@ namespace viaface::synth {
 struct FaceGlbOptions {
   /// kPca: the model's components (FaceMotionGlb). kArkit: an ARKit rig's targets with solved
   /// weights, made by FaceMotionGlbArkit (FaceMotionGlb refuses it: it has no rig).
-  enum class Morphs { kPca, kArkit } morphs = Morphs::kPca;
+  /// kPcaSplit: each component as two targets, pcK+ and pcK− (the component and its negative),
+  /// weighted max(w, 0) and max(−w, 0) of w = α_k / s_k with s_k the motion's largest |α_k| (at
+  /// least σk): every weight in [0, 1], for importers that clamp to that range (Blender's glTF
+  /// importer clamps negative shape-key values to 0: KhronosGroup/glTF-Blender-IO issue #1364).
+  /// Exact: the two weights interpolate linearly to the signed one between keys.
+  enum class Morphs { kPca, kPcaSplit, kArkit } morphs = Morphs::kPca;
   std::string audio_file;  // the audio's file name beside the .glb (extras "audio"), or empty
   bool textures = true;    // embed the face's textures (PNG); false: materials with mean colours
   /// Vertices whose offset in a target has no component above this (mm) are not stored in it

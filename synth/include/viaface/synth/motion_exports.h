@@ -3,6 +3,7 @@
 // movie. An export that cannot be made is reported, not thrown: the movie and the other files stay.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -45,6 +46,12 @@ struct ExportOutcome {
 /// What would make an export fail, found before anything is rendered (the rig's data missing,
 /// the viewer not installed, visemes without phones): one line per export, as in ExportOutcome.
 std::vector<std::string> CheckMotionExports(const MotionExports& exports, bool has_phones);
+
+/// The .glb of `motion` with options.morphs: the model's components (pca, pca-split:
+/// FaceMotionGlb), or the ARKit rig's own mesh and shapes with the weights solved from the motion
+/// (arkit: LoadArkitRig(arkit_rig, assets), SolveArkitTrack, ArkitMeshMorphsOfRig).
+std::vector<std::uint8_t> MotionGlb(const face::FaceModel& model, const FaceMotion& motion, const FaceGlbOptions& options,
+                                    const std::string& arkit_rig, const std::filesystem::path& assets);
 
 /// Writes every requested export of `motion`, each atomically.
 ExportOutcome WriteMotionExports(const MotionExports& exports, const face::FaceModel& model, const FaceMotion& motion);
