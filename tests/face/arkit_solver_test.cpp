@@ -64,15 +64,21 @@ std::vector<int> DeterminedShapes(const ArkitRig& rig) {
 
 /// Plants random weights in [0, 1] on `shapes` (others 0), solves each from its own markers
 /// with a fresh start, and checks all 52 weights and the fit.
-void ExpectPlantedWeightsRecovered(const ArkitRig& rig, const std::vector<int>& shapes, int trials, unsigned seed) {
+void ExpectPlantedWeightsRecovered(const ArkitRig& rig, const std::vector<int>& shapes, int trials, unsigned seed,
+                                   const ArkitSolveOptions& options = {}, bool opposed_too = false) {
   std::mt19937 random(seed);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers);
+  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers, options);
   double worst_weight = 0.0, worst_rms = 0.0;
   for (int t = 0; t < trials; ++t) {
     Eigen::VectorXd planted = Eigen::VectorXd::Zero(52);
     for (int s : shapes)
       if (uniform(random) < 0.5) planted(s) = uniform(random);
+    if (!opposed_too) {  // a face does not pull both ways at once: keep one side of each pair
+      for (const auto& [a, b] : ArkitOpposedShapePairs())
+        if (planted(ArkitShapeIndex(a)) > 0.0 && planted(ArkitShapeIndex(b)) > 0.0)
+          planted(ArkitShapeIndex(uniform(random) < 0.5 ? a : b)) = 0.0;
+    }
     double rms = 0.0, max = 0.0;
     solver.Reset();
     const Eigen::VectorXd w = solver.Solve(rig.rest_markers + rig.marker_deltas * planted, &rms, &max);
@@ -88,7 +94,8 @@ void ExpectPlantedWeightsRecovered(const ArkitRig& rig, const std::vector<int>& 
 
 TEST(ArkitSolver, OrthogonalShapesGiveTheClampedDisplacements) {
   const ArkitRig rig = AxisRig();
-  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers, {.smoothness = 0.0, .ridge = 1e-9});
+  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers,
+                     {.smoothness = 0.0, .ridge = 1e-9, .sparsity = 0.0, .opposition = 0.0});
   EXPECT_EQ(solver.SolvedShapes().size(), 12u);
   Eigen::VectorXd move(12);
   move << 5, -3, 12, 0, 2.5, 30, 7, 7, -1, 10, 0.1, 9.9;  // mm
@@ -127,6 +134,113 @@ TEST(ArkitSolver, AFrameWithTooFewMarkersRepeatsThePreviousWeights) {
   EXPECT_EQ(held, first);
   EXPECT_TRUE(std::isnan(rms));
   EXPECT_TRUE(std::isnan(max));
+}
+
+/// A rig of 6 markers and 8 shapes with dense random deltas, three of the shapes' opposed
+/// partners among them: small enough to enumerate every side choice.
+ArkitRig DenseRig(unsigned seed) {
+  ArkitRig rig;
+  rig.name = "dense";
+  rig.marker_names = {"A", "B", "C", "D", "E", "F"};
+  rig.rest_markers = Eigen::VectorXd::Zero(18);
+  rig.marker_deltas = Eigen::MatrixXd::Zero(18, 52);
+  rig.has_shape.assign(52, false);
+  std::mt19937 random(seed);
+  std::normal_distribution<double> normal(0.0, 3.0);
+  for (const char* name : {"jawOpen", "mouthClose", "jawLeft", "jawRight", "mouthLeft", "mouthRight", "mouthSmileLeft",
+                           "mouthFrownLeft"}) {
+    const int s = ArkitShapeIndex(name);
+    rig.has_shape[s] = true;
+    for (int c = 0; c < 18; ++c) rig.marker_deltas(c, s) = normal(random);
+  }
+  return rig;
+}
+
+/// ½wᵀHw − gᵀw + linᵀw over the box by projected gradient (an independent reference).
+Eigen::VectorXd ProjectedGradientQp(const Eigen::MatrixXd& h, const Eigen::VectorXd& g, const Eigen::VectorXd& lin) {
+  const double step = 1.0 / h.operatorNorm();
+  Eigen::VectorXd w = Eigen::VectorXd::Zero(h.rows());
+  for (int i = 0; i < 100000; ++i) w = (w - step * (h * w - g + lin)).cwiseMax(0.0).cwiseMin(1.0);
+  return w;
+}
+
+TEST(ArkitSolver, TheOppositionPriorIsMinimisedOverEverySideChoice) {
+  // F(w) = ‖Dw − d‖² + μ‖w‖² + ρ Σ min(w_a, w_b) (κ = 0: a fixed objective). Its minimum is the
+  // least over the 2³ choices of the side each pair pays for, each a convex QP: enumerate them.
+  const double ridge = 1e-3;
+  for (const double rho : {20.0, 2000.0}) {
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+      const ArkitRig rig = DenseRig(seed);
+      ArkitSolver solver(rig, rig.marker_names, rig.rest_markers,
+                         {.smoothness = 0.0, .ridge = ridge, .sparsity = 0.0, .opposition = rho});
+      ASSERT_EQ(solver.SolvedShapes().size(), 8u);
+      const Eigen::MatrixXd d = SolvedColumns(rig, solver);
+      std::vector<std::pair<int, int>> pairs;  // columns of d
+      auto column = [&](const std::string& name) {
+        const auto& s = solver.solved_indices();
+        return static_cast<int>(std::find(s.begin(), s.end(), ArkitShapeIndex(name)) - s.begin());
+      };
+      for (const auto& [a, b] : ArkitOpposedShapePairs())
+        if (column(a) < 8 && column(b) < 8) pairs.push_back({column(a), column(b)});
+      ASSERT_EQ(pairs.size(), 3u);
+      // The target: both sides of every pair at once, plus the rest — what the prior argues against.
+      Eigen::VectorXd planted = Eigen::VectorXd::Zero(52);
+      for (const char* name :
+           {"jawOpen", "jawLeft", "jawRight", "mouthLeft", "mouthRight", "mouthSmileLeft", "mouthFrownLeft"})
+        planted(ArkitShapeIndex(name)) = 0.3 + 0.05 * seed;
+      const Eigen::VectorXd target = rig.marker_deltas * planted;
+      auto objective = [&](const Eigen::VectorXd& w) {
+        double value = (d * w - target).squaredNorm() + ridge * w.squaredNorm();
+        for (auto [a, b] : pairs) value += rho * std::min(w(a), w(b));
+        return value;
+      };
+      const Eigen::MatrixXd h = d.transpose() * d + ridge * Eigen::MatrixXd::Identity(8, 8);
+      const Eigen::VectorXd g = d.transpose() * target;
+      double reference = std::numeric_limits<double>::infinity();
+      for (int choice = 0; choice < 8; ++choice) {
+        Eigen::VectorXd lin = Eigen::VectorXd::Zero(8);
+        for (int p = 0; p < 3; ++p) lin((choice >> p & 1) ? pairs[p].second : pairs[p].first) = 0.5 * rho;
+        reference = std::min(reference, objective(ProjectedGradientQp(h, g, lin)));
+      }
+      const Eigen::VectorXd w52 = solver.Solve(target);
+      Eigen::VectorXd w(8);
+      for (int j = 0; j < 8; ++j) w(j) = w52(solver.solved_indices()[j]);
+      EXPECT_LE(objective(w), reference + 1e-9 * (1.0 + reference)) << seed;
+      EXPECT_GE(objective(w), reference - 1e-6 * (1.0 + reference)) << seed;  // the reference is near-optimal too
+      int coactive = 0;
+      for (auto [a, b] : pairs) coactive += std::min(w(a), w(b)) > 1e-9;
+      if (rho > 1000.0) {
+        EXPECT_EQ(coactive, 0) << seed;  // no fit here is worth 2000 mm² a unit of co-activation
+      }
+      std::printf("[ opposition ] ρ %g, seed %u: F %.6f (enumerated %.6f), %d box QPs, %d pairs both on\n", rho, seed,
+                  objective(w), reference, solver.last_nodes(), coactive);
+    }
+  }
+}
+
+TEST(ArkitSolver, TheScaledLassoSolvesItsOwnFixedPoint) {
+  // At the solution, σ = √(F/n) and w minimises F + κσ Σw for that σ (Sun & Zhang 2012).
+  const double ridge = 1e-3, kappa = 3.0;
+  const ArkitRig rig = DenseRig(11);
+  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers,
+                     {.smoothness = 0.0, .ridge = ridge, .sparsity = kappa, .opposition = 0.0});
+  const Eigen::MatrixXd d = SolvedColumns(rig, solver);
+  std::mt19937 random(2);
+  std::normal_distribution<double> noise(0.0, 0.5);
+  Eigen::VectorXd planted = Eigen::VectorXd::Zero(52);
+  planted(ArkitShapeIndex("jawOpen")) = 0.4;
+  planted(ArkitShapeIndex("mouthLeft")) = 0.2;
+  Eigen::VectorXd target = rig.marker_deltas * planted;
+  for (Eigen::Index i = 0; i < target.size(); ++i) target(i) += noise(random);
+  const Eigen::VectorXd w52 = solver.Solve(target);
+  Eigen::VectorXd w(8);
+  for (int j = 0; j < 8; ++j) w(j) = w52(solver.solved_indices()[j]);
+  const double sigma = std::sqrt(((d * w - target).squaredNorm() + ridge * w.squaredNorm()) / 18.0);
+  const Eigen::MatrixXd h = d.transpose() * d + ridge * Eigen::MatrixXd::Identity(8, 8);
+  const Eigen::VectorXd reference =
+      ProjectedGradientQp(h, d.transpose() * target, Eigen::VectorXd::Constant(8, 0.5 * kappa * sigma));
+  EXPECT_LT((w - reference).cwiseAbs().maxCoeff(), 2e-3);
+  EXPECT_GT(sigma, 0.3);  // the noise is 0.5 mm a coordinate: the penalty is on
 }
 
 class ArkitSolverDataTest : public ::testing::Test {
@@ -174,11 +288,22 @@ TEST_F(ArkitSolverDataTest, PlantedWeightsOnTheIctRigAreRecoveredToo) {
   ExpectPlantedWeightsRecovered(rig, DeterminedShapes(rig), 40, 15);
 }
 
+TEST_F(ArkitSolverDataTest, WithoutTheOppositionPriorPlantedOpposedPairsAreRecoveredToo) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  // The scaled lasso alone keeps exact fits exact (σ → 0 takes its penalty with it), whatever
+  // the planted weights; only the opposition prior refuses both sides of a pair.
+  for (const char* name : {"makehuman", "ict"}) {
+    const ArkitRig& rig = Rig(name);
+    ExpectPlantedWeightsRecovered(rig, DeterminedShapes(rig), 40, 16, {.opposition = 0.0}, true);
+  }
+}
+
 TEST_F(ArkitSolverDataTest, WeightsStayInTheBoxAndAreTheBoxOptimum) {
   VIAFACE_REQUIRE_ASSETS(assets);
   const ArkitRig& rig = Rig("makehuman");
   const double ridge = 1e-4;
-  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers, {.smoothness = 0.0, .ridge = ridge});
+  ArkitSolver solver(rig, rig.marker_names, rig.rest_markers,
+                     {.smoothness = 0.0, .ridge = ridge, .sparsity = 0.0, .opposition = 0.0});
   const Eigen::MatrixXd d = SolvedColumns(rig, solver);
   std::mt19937 random(3);
   std::uniform_real_distribution<double> beyond(-1.0, 2.0);
@@ -241,20 +366,27 @@ TEST_F(ArkitSolverDataTest, SmoothnessReducesFrameToFrameJitterOnNoisyMarkers) {
     markers.row(f) = (rig.rest_markers + rig.marker_deltas * truth.row(f).transpose()).transpose();
     for (Eigen::Index i = 0; i < markers.cols(); ++i) markers(f, i) += noise(random);
   }
-  auto run = [&](double smoothness, double* error) {
-    ArkitSolver solver(rig, rig.marker_names, rig.rest_markers, {.smoothness = smoothness});
+  auto run = [&](const ArkitSolveOptions& options, double* error) {
+    ArkitSolver solver(rig, rig.marker_names, rig.rest_markers, options);
     Eigen::MatrixXd w(kFrames, 52);
     for (int f = 0; f < kFrames; ++f) w.row(f) = solver.Solve(markers.row(f).transpose()).transpose();
     *error = (w - truth).cwiseAbs().mean();
     // Jitter: mean |second difference| (the truth's own is ~1e-3).
     return (w.bottomRows(kFrames - 2) - 2 * w.middleRows(1, kFrames - 2) + w.topRows(kFrames - 2)).cwiseAbs().mean();
   };
-  double error_off = 0.0, error_on = 0.0;
-  const double jitter_off = run(0.0, &error_off), jitter_on = run(ArkitSolveOptions{}.smoothness, &error_on);
-  std::printf("[ smoothness ] jitter %.5f (λ = 0) → %.5f (λ = %.1f); mean weight error %.4f → %.4f\n", jitter_off,
-              jitter_on, ArkitSolveOptions{}.smoothness, error_off, error_on);
+  // Smoothness alone (the priors off), then all defaults: the sparse truth gains from the priors too.
+  const double lambda = ArkitSolveOptions{}.smoothness;
+  double error_off = 0.0, error_on = 0.0, error_default = 0.0;
+  const double jitter_off = run({.smoothness = 0.0, .sparsity = 0.0, .opposition = 0.0}, &error_off);
+  const double jitter_on = run({.smoothness = lambda, .sparsity = 0.0, .opposition = 0.0}, &error_on);
+  const double jitter_default = run({}, &error_default);
+  std::printf("[ smoothness ] jitter %.5f (λ = 0) → %.5f (λ = %.1f) → %.5f (defaults); "
+              "mean weight error %.4f → %.4f → %.4f\n",
+              jitter_off, jitter_on, lambda, jitter_default, error_off, error_on, error_default);
   EXPECT_LT(jitter_on, 0.7 * jitter_off);
   EXPECT_LT(error_on, error_off * 1.1);
+  EXPECT_LT(jitter_default, jitter_on);
+  EXPECT_LT(error_default, error_on);
 }
 
 TEST_F(ArkitSolverDataTest, ASourceWithAnotherRestAndMarkerSetGivesTheSameWeights) {
@@ -293,6 +425,47 @@ TEST_F(ArkitSolverDataTest, ASourceWithAnotherRestAndMarkerSetGivesTheSameWeight
   const Eigen::VectorXd a = retargeted.Solve(source_frame), b = direct.Solve(rig_frame);
   EXPECT_LT((a - b).cwiseAbs().maxCoeff(), 1e-9);
   EXPECT_NEAR(a(ArkitShapeIndex("jawOpen")), 0.5, 0.02);
+}
+
+TEST_F(ArkitSolverDataTest, ARestFaceGivesFewWeightsAndNoOpposedPairBothOn) {
+  VIAFACE_REQUIRE_ASSETS(assets);
+  // The rig's rest with 0.1 mm of noise, and the rest with the jaw a little closer than the rest
+  // (what `say` gives at pauses: its face's rest is not the source's): no w ≥ 0 reproduces a jaw
+  // closing, and without the priors the fit turns to jawLeft + jawRight (on makehuman both also
+  // push the chin forward, together 0.87 of jawForward) and other opposed pairs.
+  for (const char* name : {"makehuman", "ict"}) {
+    const ArkitRig& rig = Rig(name);
+    ArkitSolver solver(rig, rig.marker_names, rig.rest_markers);
+    ArkitSolver plain(rig, rig.marker_names, rig.rest_markers, {.sparsity = 0.0, .opposition = 0.0});
+    std::mt19937 random(21);
+    std::normal_distribution<double> noise(0.0, 0.1);  // mm
+    for (double closer : {0.0, 0.04}) {
+      double sum = 0.0, sum_plain = 0.0, coactive_plain = 0.0;
+      constexpr int kTrials = 20;
+      for (int t = 0; t < kTrials; ++t) {
+        Eigen::VectorXd markers = rig.rest_markers - closer * rig.marker_deltas.col(ArkitShapeIndex("jawOpen"));
+        for (Eigen::Index i = 0; i < markers.size(); ++i) markers(i) += noise(random);
+        solver.Reset();
+        plain.Reset();
+        const Eigen::VectorXd w = solver.Solve(markers), w_plain = plain.Solve(markers);
+        double worst = 0.0;
+        for (const auto& [a, b] : ArkitOpposedShapePairs()) {
+          worst = std::max(worst, std::min(w(ArkitShapeIndex(a)), w(ArkitShapeIndex(b))));
+          coactive_plain = std::max(coactive_plain, std::min(w_plain(ArkitShapeIndex(a)), w_plain(ArkitShapeIndex(b))));
+        }
+        EXPECT_LT(worst, 0.02) << name << " closer " << closer << " trial " << t;
+        sum += w.sum() / kTrials;
+        sum_plain += w_plain.sum() / kTrials;
+      }
+      std::printf("[ %s ] rest, jaw closer by %.2f, noise 0.1 mm: mean Σw %.3f (without the priors %.3f, "
+                  "an opposed pair up to %.3f both)\n", name, closer, sum, sum_plain, coactive_plain);
+      EXPECT_LT(sum, closer > 0.0 ? 0.85 * sum_plain : 0.5 * sum_plain) << name << " closer " << closer;
+      EXPECT_LT(sum, closer > 0.0 ? 0.6 : 0.2) << name << " closer " << closer;
+      if (closer > 0.0) {
+        EXPECT_GT(coactive_plain, 0.02) << name << ": without the priors an opposed pair pulls both ways";
+      }
+    }
+  }
 }
 
 }  // namespace
