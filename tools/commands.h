@@ -81,6 +81,8 @@ struct MotionExportArgs {
 void AddExportOptions(CLI::App& command, MotionExportArgs& args);
 /// --texture-size (say, animate and export).
 void AddTextureSizeOption(CLI::App& command, int& texture_size);
+/// --morphs: "pca" | "pca-split" | "arkit"; UsageError otherwise.
+synth::FaceGlbOptions::Morphs ParseMorphs(const std::string& text);
 /// The exports of `kinds` (names AddMotionExport does not know are left for the caller) beside
 /// `output`, with the rig's data from --assets (FindAssetsDir). UsageError for a bad --arkit-rig
 /// or --morphs.
