@@ -26,8 +26,8 @@ void AddExportOptions(CLI::App& command, MotionExportArgs& args) {
 void AddTextureSizeOption(CLI::App& command, int& texture_size) {
   command
       .add_option("--texture-size", texture_size,
-                  "Largest side in texels of a texture in --also glb and web (larger ones scaled down, e.g. 1024 "
-                  "for a smaller page; 0: as the face has them, the person face's skin 2048). Textures that need no "
+                  "Largest side in texels of a texture embedded in the glb (and the web page), larger ones scaled "
+                  "down (e.g. 1024 for a smaller file; 0: as the face has them, the person face's skin 2048). Textures that need no "
                   "alpha are JPEG, the others PNG")
       ->capture_default_str()
       ->check(CLI::Range(0, 16384));
