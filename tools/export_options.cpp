@@ -11,7 +11,7 @@ void AddExportOptions(CLI::App& command, MotionExportArgs& args) {
   command
       .add_option("--arkit-rig", args.arkit_rig,
                   "The ARKit rig that --also arkit solves for: makehuman (the MakeHuman mesh with the TalkingHead "
-                  "ARKit targets, all 52) or ict (ICT-FaceKit's 33 ARKit-named shapes)")
+                  "ARKit targets, all 52) or ict (ICT-FaceKit's 31 ARKit-named shapes)")
       ->capture_default_str();
   command
       .add_option("--morphs", args.morphs,

@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "markup_escape.h"
+
 namespace viaface::render {
 namespace {
 
@@ -19,22 +21,6 @@ namespace {
 // deficiencies. Yellow comes last because it is faint on white.
 constexpr std::array<const char*, 8> kPalette = {"#0072B2", "#D55E00", "#009E73", "#CC79A7",
                                                  "#E69F00", "#56B4E9", "#000000", "#F0E442"};
-
-std::string Escape(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&apos;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
 
 std::string Num(double v) {
   char buffer[64];
@@ -251,7 +237,7 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
          std::to_string(options.height) + "\" viewBox=\"0 0 " + std::to_string(options.width) + " " +
          std::to_string(options.height) + "\" font-family=\"DejaVu Sans, Helvetica, Arial, sans-serif\" font-size=\"" +
          Num(font) + "\">\n";
-  svg += "<title>" + Escape(options.title) + "</title>\n";
+  svg += "<title>" + EscapeMarkup(options.title) + "</title>\n";
   svg += "<defs><clipPath id=\"plot-clip\"><rect x=\"" + Num(px0) + "\" y=\"" + Num(py0) + "\" width=\"" +
          Num(px1 - px0) + "\" height=\"" + Num(py1 - py0) + "\"/></clipPath></defs>\n";
   svg += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
@@ -269,7 +255,7 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
            Num(py1 + (t.major ? 6 : 3.5)) + "\" stroke=\"#333333\" stroke-width=\"1\"/>\n";
     if (!t.label.empty())
       svg += "<text class=\"tick-label\" x=\"" + Num(x) + "\" y=\"" + Num(py1 + 20) + "\"" +
-             (t.major ? "" : " font-size=\"11\" fill=\"#555555\"") + ">" + Escape(t.label) + "</text>\n";
+             (t.major ? "" : " font-size=\"11\" fill=\"#555555\"") + ">" + EscapeMarkup(t.label) + "</text>\n";
   }
   svg += "</g>\n<g id=\"y-ticks\" text-anchor=\"end\">\n";
   for (const Tick& t : MakeTicks(y_axis)) {
@@ -281,20 +267,20 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
            Num(px0) + "\" y2=\"" + Num(y) + "\" stroke=\"#333333\" stroke-width=\"1\"/>\n";
     if (!t.label.empty())
       svg += "<text class=\"tick-label\" x=\"" + Num(px0 - 9) + "\" y=\"" + Num(y + 4.5) + "\"" +
-             (t.major ? "" : " font-size=\"11\" fill=\"#555555\"") + ">" + Escape(t.label) + "</text>\n";
+             (t.major ? "" : " font-size=\"11\" fill=\"#555555\"") + ">" + EscapeMarkup(t.label) + "</text>\n";
   }
   svg += "</g>\n";
 
   // Axis titles and plot title.
   svg += "<text id=\"x-label\" x=\"" + Num((px0 + px1) / 2) + "\" y=\"" + Num(options.height - 16.0) +
-         "\" text-anchor=\"middle\">" + Escape(options.x_label) + "</text>\n";
+         "\" text-anchor=\"middle\">" + EscapeMarkup(options.x_label) + "</text>\n";
   const double y_label_x = 22, y_label_y = (py0 + py1) / 2;
   svg += "<text id=\"y-label\" x=\"" + Num(y_label_x) + "\" y=\"" + Num(y_label_y) +
          "\" text-anchor=\"middle\" transform=\"rotate(-90 " + Num(y_label_x) + " " + Num(y_label_y) + ")\">" +
-         Escape(options.y_label) + "</text>\n";
+         EscapeMarkup(options.y_label) + "</text>\n";
   if (!options.title.empty())
     svg += "<text id=\"title\" x=\"" + Num(options.width / 2.0) + "\" y=\"30\" text-anchor=\"middle\" font-size=\"16\" "
-           "font-weight=\"bold\">" + Escape(options.title) + "</text>\n";
+           "font-weight=\"bold\">" + EscapeMarkup(options.title) + "</text>\n";
 
   // Guides: dashed verticals with their label beside the top end.
   for (const PlotGuide& g : options.x_guides) {
@@ -307,7 +293,7 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
     // A white halo keeps the label legible over data and grid.
     svg += "<text x=\"" + Num(room_right ? x + 5 : x - 5) + "\" y=\"" + Num(py0 + 15) +
            "\" font-size=\"11\" fill=\"#444444\" stroke=\"#ffffff\" stroke-width=\"3\" paint-order=\"stroke\"" +
-           (room_right ? "" : " text-anchor=\"end\"") + ">" + Escape(g.label) + "</text></g>\n";
+           (room_right ? "" : " text-anchor=\"end\"") + ">" + EscapeMarkup(g.label) + "</text></g>\n";
   }
 
   // Series.
@@ -317,7 +303,7 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
     colours.push_back(s.colour.empty() ? kPalette[palette_index++ % kPalette.size()] : s.colour);
   for (std::size_t k = 0; k < series.size(); ++k) {
     const PlotSeries& s = series[k];
-    svg += "<g class=\"series\" clip-path=\"url(#plot-clip)\"><desc>" + Escape(s.label) + "</desc>\n";
+    svg += "<g class=\"series\" clip-path=\"url(#plot-clip)\"><desc>" + EscapeMarkup(s.label) + "</desc>\n";
     if (s.line) {
       std::string run;
       int run_points = 0;
@@ -361,7 +347,7 @@ std::string RenderSvgPlot(const std::vector<PlotSeries>& series, const PlotOptio
         svg += "<line x1=\"" + Num(lx + 8) + "\" y1=\"" + Num(y) + "\" x2=\"" + Num(lx + 34) + "\" y2=\"" + Num(y) +
                "\" stroke=\"" + colours[k] + "\" stroke-width=\"2\"/>\n";
       if (s.points) AppendMarker(svg, static_cast<int>(k), lx + 21, y, colours[k]);
-      svg += "<text x=\"" + Num(lx + 42) + "\" y=\"" + Num(y + 4.5) + "\">" + Escape(s.label) + "</text>\n";
+      svg += "<text x=\"" + Num(lx + 42) + "\" y=\"" + Num(y + 4.5) + "\">" + EscapeMarkup(s.label) + "</text>\n";
     }
     svg += "</g>\n";
   }

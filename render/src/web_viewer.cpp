@@ -6,6 +6,7 @@
 #include <system_error>
 
 #include "viaface/base/error.h"
+#include "markup_escape.h"
 #include "viaface/base/project_data.h"
 
 extern "C" {
@@ -18,22 +19,6 @@ namespace {
 bool IsFile(const std::filesystem::path& path) {
   std::error_code error;
   return std::filesystem::is_regular_file(path, error);
-}
-
-// Text for an HTML element's content: the characters that could start markup, escaped.
-std::string EscapeHtml(const std::string& text) {
-  std::string out;
-  out.reserve(text.size());
-  for (char c : text) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 // A script inside <script>…</script> ends at the first "</script" in any case (HTML's
@@ -88,7 +73,7 @@ std::string FormatViewerHtml(const std::vector<std::uint8_t>& glb, const std::ve
   html += "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n";
   html += "<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n";
   html += "<meta name=\"generator\" content=\"viaface\">\n";
-  html += "<title>" + EscapeHtml(title) + "</title>\n</head>\n<body>\n";
+  html += "<title>" + EscapeMarkup(title) + "</title>\n</head>\n<body>\n";
   // Data blocks: a script of an unknown type is neither run nor shown, and base64 has no '<'.
   html += "<script id=\"viaface-glb\" type=\"application/octet-stream\">" + Base64(glb) + "</script>\n";
   html += "<script id=\"viaface-wav\" type=\"application/octet-stream\">" + Base64(wav) + "</script>\n";

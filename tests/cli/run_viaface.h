@@ -14,16 +14,20 @@ struct RunResult {
   std::string output;  // stdout and stderr together
 };
 
-/// `viaface --quiet ARGS`, through the shell.
-inline RunResult RunViaface(const std::string& args) {
-  const std::string command = std::string(VIAFACE_BINARY) + " --quiet " + args + " 2>&1";
+/// A shell command's exit code and its stdout and stderr together.
+inline RunResult RunShell(const std::string& command) {
   RunResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
+  FILE* pipe = ::popen((command + " 2>&1").c_str(), "r");
   char buffer[4096];
   while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
   const int status = ::pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+/// `viaface --quiet ARGS`, through the shell.
+inline RunResult RunViaface(const std::string& args) {
+  return RunShell(std::string(VIAFACE_BINARY) + " --quiet " + args);
 }
 
 /// A path quoted for the shell (test paths hold no single quotes).

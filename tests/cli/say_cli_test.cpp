@@ -401,13 +401,12 @@ TEST_F(SayCliTest, ALongTextIsSpokenInChunksThatStayInSync) {
 
 TEST_F(SayCliTest, SilentMovieAndTheSummaryLine) {
   const fs::path movie = Dir() / "silent.mp4";
-  const std::string command = std::string(VIAFACE_BINARY) + " say --face builtin \"Papa may buy a map.\" --audio none --codex " +
-                              Quote(EnglishCodex()) + " --size 160x120 -o " + Quote(movie) + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");  // without --quiet: the summary line
-  std::string output;
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) output.append(buffer, n);
-  ASSERT_EQ(::pclose(pipe), 0) << output;
+  // Without --quiet: the summary line.
+  const auto run = viaface::testing::RunShell(std::string(VIAFACE_BINARY) +
+                                              " say --face builtin \"Papa may buy a map.\" --audio none --codex " +
+                                              Quote(EnglishCodex()) + " --size 160x120 -o " + Quote(movie));
+  const std::string& output = run.output;
+  ASSERT_EQ(run.exit_code, 0) << output;
   EXPECT_NE(output.find("viaface: wrote"), std::string::npos) << output;
   EXPECT_NE(output.find("back-off: triphone"), std::string::npos) << output;
   const render::MovieInfo info = render::ProbeMovie(movie);
@@ -588,14 +587,7 @@ TEST_F(SayCliTest, VisemeTracksAndGlbFollowTheMovie) {
 
 // viaface ARGS (not quiet) with `environment` before it, e.g. "VIAFACE_WEB_BUNDLE=/nowhere".
 viaface::testing::RunResult RunWithEnvironment(const std::string& environment, const std::string& args) {
-  const std::string command = environment + " " + std::string(VIAFACE_BINARY) + " " + args + " 2>&1";
-  viaface::testing::RunResult result;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  char buffer[4096];
-  while (std::size_t n = std::fread(buffer, 1, sizeof buffer, pipe)) result.output.append(buffer, n);
-  const int status = ::pclose(pipe);
-  result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return result;
+  return viaface::testing::RunShell(environment + " " + std::string(VIAFACE_BINARY) + " " + args);
 }
 
 // An export name say does not know is a usage error before anything is made; an export that
