@@ -1,5 +1,6 @@
 # acoustics: speech analysis (LPC, LSP, pitch), the linear face-to-acoustics model, speech
-# synthesis from its parameters, and forced alignment (PocketSphinx). Depends on corpus.
+# synthesis from its parameters, forced alignment (PocketSphinx), the P.56 active speech level and
+# noises for speech-in-noise material. Depends on corpus.
 pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
 # Debian's pocketsphinx.pc names /usr/include/sphinxbase, which does not exist (the headers are
 # under the multiarch folder), and CMake refuses imported targets with missing folders: keep
