@@ -15,6 +15,7 @@ add_executable(viaface
   command_say.cpp
   command_acoustics.cpp
   command_export.cpp
+  command_batch.cpp
   export_options.cpp)
 target_link_libraries(viaface PRIVATE synth CLI11::CLI11 nlohmann_json::nlohmann_json)
 set_target_properties(viaface PROPERTIES OUTPUT_NAME viaface)

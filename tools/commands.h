@@ -32,6 +32,7 @@ void AddCodexCommands(CLI::App& app, const GlobalOptions& global);   // command_
 void AddAcousticsCommands(CLI::App& app, const GlobalOptions& global);  // command_acoustics.cpp
 void AddSayCommand(CLI::App& app, const GlobalOptions& global);      // command_say.cpp
 void AddExportCommand(CLI::App& app, const GlobalOptions& global);   // command_export.cpp
+void AddBatchCommand(CLI::App& app, const GlobalOptions& global);    // command_batch.cpp
 /// `viaface bench say` and `viaface bench codex`, added to the bench group by AddBenchCommands.
 void AddBenchSayCommand(CLI::App& bench, const GlobalOptions& global);    // command_say.cpp
 void AddBenchCodexCommand(CLI::App& bench, const GlobalOptions& global);  // command_bench_codex.cpp

@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   AddAcousticsCommands(app, global);
   AddSayCommand(app, global);
   AddExportCommand(app, global);
+  AddBatchCommand(app, global);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

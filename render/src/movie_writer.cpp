@@ -66,6 +66,8 @@ struct MovieWriter::State {
 
   AVFormatContext* format = nullptr;
   CodecPtr video_encoder, audio_encoder;
+  InputPtr video_input;               // options.video_source, open while its packets are copied
+  int video_input_stream = -1;
   AVStream* video_stream = nullptr;
   AVStream* audio_stream = nullptr;
   SwsPtr scaler;
@@ -127,6 +129,8 @@ struct MovieWriter::State {
 
   void Open();
   void OpenVideo();
+  void OpenCopiedVideo();
+  void CopyVideoPackets();
   void OpenAudio();
   void Run();
   void EncodeFrame(const std::vector<std::uint8_t>& rgb);
@@ -154,7 +158,7 @@ void MovieWriter::State::Open() {
     if (av_log_get_level() == AV_LOG_INFO) av_log_set_level(AV_LOG_WARNING);
   });
   const MovieOptions& o = options;
-  if (o.width <= 0 || o.height <= 0 || o.width % 2 != 0 || o.height % 2 != 0)
+  if (o.video_source.empty() && (o.width <= 0 || o.height <= 0 || o.width % 2 != 0 || o.height % 2 != 0))
     Throw(path, "options", "width and height must be positive and even for yuv420p, got " +
                                std::to_string(o.width) + "×" + std::to_string(o.height));
   if (o.fps_num <= 0 || o.fps_den <= 0)
@@ -205,8 +209,57 @@ void MovieWriter::State::Open() {
   if (!packet) Throw(path, "opening", "out of memory");
 }
 
+void MovieWriter::State::OpenCopiedVideo() {
+  const fs::path& source = options.video_source;
+  AVFormatContext* raw = nullptr;
+  int ret = avformat_open_input(&raw, source.c_str(), nullptr, nullptr);
+  if (ret < 0) ThrowAv(source, "opening", "avformat_open_input", ret);
+  video_input.reset(raw);
+  ret = avformat_find_stream_info(raw, nullptr);
+  if (ret < 0) ThrowAv(source, "reading", "avformat_find_stream_info", ret);
+  video_input_stream = av_find_best_stream(raw, AVMEDIA_TYPE_VIDEO, -1, -1, nullptr, 0);
+  if (video_input_stream < 0) Throw(source, "reading", "the movie has no video stream");
+  const AVStream* in = raw->streams[video_input_stream];
+  video_stream = avformat_new_stream(format, nullptr);
+  if (video_stream == nullptr) Throw(path, "opening", "avformat_new_stream failed");
+  ret = avcodec_parameters_copy(video_stream->codecpar, in->codecpar);
+  if (ret < 0) ThrowAv(path, "opening", "avcodec_parameters_copy", ret);
+  video_stream->codecpar->codec_tag = 0;  // the output container chooses its own tag
+  video_stream->time_base = in->time_base;
+  video_stream->avg_frame_rate = in->avg_frame_rate;
+  video_stream->r_frame_rate = in->r_frame_rate;
+  options.width = in->codecpar->width;
+  options.height = in->codecpar->height;
+  if (in->avg_frame_rate.num > 0) options.fps_num = in->avg_frame_rate.num, options.fps_den = in->avg_frame_rate.den;
+}
+
+// On the caller's thread after the encoder thread has been joined: the source's video packets,
+// their times moved into the output stream's time base.
+void MovieWriter::State::CopyVideoPackets() {
+  const fs::path& source = options.video_source;
+  const AVStream* in = video_input->streams[video_input_stream];
+  for (;;) {
+    int ret = av_read_frame(video_input.get(), packet.get());
+    if (ret == AVERROR_EOF) break;
+    if (ret < 0) ThrowAv(source, "reading " + FramePlace(frames_written.load()), "av_read_frame", ret);
+    if (packet->stream_index != video_input_stream) {
+      av_packet_unref(packet.get());
+      continue;
+    }
+    av_packet_rescale_ts(packet.get(), in->time_base, video_stream->time_base);
+    packet->stream_index = video_stream->index;
+    packet->pos = -1;
+    ret = av_interleaved_write_frame(format, packet.get());
+    if (ret < 0) ThrowAv(path, FramePlace(frames_written.load()), "writing a packet to " + output->temp_path().string(), ret);
+    frames_written.fetch_add(1);
+  }
+  if (frames_written.load() == 0) Throw(source, "reading", "the movie's video stream has no frames");
+  video_input.reset();
+}
+
 void MovieWriter::State::OpenVideo() {
   const MovieOptions& o = options;
+  if (!o.video_source.empty()) return OpenCopiedVideo();
   const AVCodec* codec = avcodec_find_encoder_by_name("libx264");
   if (codec == nullptr) Throw(path, "opening", "FFmpeg has no libx264 encoder");
   video_encoder.reset(avcodec_alloc_context3(codec));
@@ -217,7 +270,8 @@ void MovieWriter::State::OpenVideo() {
   c->time_base = AVRational{o.fps_den, o.fps_num};
   c->framerate = AVRational{o.fps_num, o.fps_den};
   c->sample_aspect_ratio = AVRational{1, 1};
-  c->gop_size = std::max(1, int(std::lround(2.0 * o.fps_num / o.fps_den)));  // a keyframe every 2 s for seeking
+  c->gop_size = o.keyframe_interval > 0 ? o.keyframe_interval
+                                       : std::max(1, int(std::lround(2.0 * o.fps_num / o.fps_den)));  // a keyframe every 2 s for seeking
   c->thread_count = o.encoder_threads;
   // BT.709 matrix, limited range, as HD players assume; tagged so that every player agrees.
   c->color_range = AVCOL_RANGE_MPEG;
@@ -418,11 +472,16 @@ void MovieWriter::State::SendPendingAudio(bool final) {
 
 // Runs on the caller's thread after the encoder thread has been joined.
 void MovieWriter::State::Close() {
-  if (frames_added == 0) Throw(path, "finishing", "no video frames were added");
+  int ret = 0;
   const std::string place = "finishing after " + FramePlace(video_pts);
-  int ret = avcodec_send_frame(video_encoder.get(), nullptr);
-  if (ret < 0) ThrowAv(path, place, "flushing libx264", ret);
-  Drain(video_encoder.get(), video_stream, place);
+  if (video_encoder) {
+    if (frames_added == 0) Throw(path, "finishing", "no video frames were added");
+    ret = avcodec_send_frame(video_encoder.get(), nullptr);
+    if (ret < 0) ThrowAv(path, place, "flushing libx264", ret);
+    Drain(video_encoder.get(), video_stream, place);
+  } else {
+    CopyVideoPackets();
+  }
   if (audio_encoder) {
     if (audio_is_aac) {
       // The resampler holds back a filter's length of samples; take them all.
@@ -462,6 +521,7 @@ MovieWriter::~MovieWriter() = default;
 void MovieWriter::AddFrame(const Image& frame) {
   State& s = *state_;
   assert(!s.finish_called && "MovieWriter::AddFrame after Finish");
+  assert(s.options.video_source.empty() && "MovieWriter::AddFrame on a writer that copies its video");
   if (frame.width != s.options.width || frame.height != s.options.height ||
       frame.rgb.size() != std::size_t(frame.width) * std::size_t(frame.height) * 3) {
     auto failure = std::make_exception_ptr(InputError(

@@ -243,6 +243,40 @@ TEST_F(Mp4MovieTest, DecodedFramesHaveTheColourOfTheirFrameNumber) {
   EXPECT_THROW(DecodeMovieFrame(*path_, kFrames), InputError);
 }
 
+// Other sound for a movie: its video packets copied (the decoded pictures identical), the new
+// audio in place of the old, durations still equal; a missing source is refused, nothing written.
+TEST_F(Mp4MovieTest, CopiedVideoKeepsThePicturesAndTakesTheNewSound) {
+  const fs::path copy = *dir_ / "copy.mp4";
+  MovieOptions options;
+  options.video_source = *path_;
+  options.audio_rate_hz = 22050;
+  const auto tone = Tone(1000, 0.25, 22050, std::size_t(kFrames) * 22050 / 60);
+  {
+    MovieWriter writer(copy, options);
+    writer.AddAudio(tone.data(), tone.size());
+    writer.Finish();
+    EXPECT_EQ(writer.frames_written(), kFrames);
+  }
+  const MovieInfo info = ProbeMovie(copy);
+  EXPECT_EQ(info.video_frames, kFrames);
+  EXPECT_EQ(info.width, 640);
+  EXPECT_NEAR(info.fps, 60, 1e-9);
+  EXPECT_NEAR(info.audio_duration_s, info.video_duration_s, 1.0 / 60);
+  for (int index : {0, 37, kFrames - 1}) {
+    EXPECT_EQ(DecodeMovieFrame(copy, index).rgb, DecodeMovieFrame(*path_, index).rgb) << "frame " << index;
+  }
+  int rate = 0;
+  const auto audio = DecodeMovieAudio(copy, &rate);
+  const std::size_t mid = audio.size() / 2;
+  EXPECT_NEAR(ToneLevel(audio, mid - 4800, mid + 4800, 1000, rate), 0.25 * 0.25 / 4, 0.002);
+  EXPECT_LT(ToneLevel(audio, mid - 4800, mid + 4800, kToneHz, rate), 1e-4);
+
+  MovieOptions bad;
+  bad.video_source = *dir_ / "missing.mp4";
+  EXPECT_THROW(MovieWriter(*dir_ / "bad.mp4", bad), InputError);
+  EXPECT_FALSE(fs::exists(*dir_ / "bad.mp4"));
+}
+
 TEST(MovieWriterTest, MkvWithPcmKeepsTheInputRateAndSamples) {
   const fs::path dir = testing::ScratchDir("movie-pcm");
   MovieOptions options;

@@ -25,8 +25,14 @@ struct MovieOptions {
   AudioCodec audio_codec = AudioCodec::kAuto;
   int aac_bitrate = 96000;             // bits per second (AAC only)
   int queue_frames = 8;                // frames buffered between the caller and the encoder thread
+  int keyframe_interval = 0;           // frames between keyframes; 0: every 2 s (for seeking). A held
+                                       // still wants one keyframe, so that no later one re-quantises it
   int encoder_threads = 2;             // libx264 frame threads; 0 = libx264's choice (1.5 × cores).
                                        // 2 measured best beside a renderer on 2 cores
+  /// When set: the video stream is this movie's, its packets copied as they are (not decoded or
+  /// re-encoded, so the pictures are bit for bit the source's) and AddFrame must not be called;
+  /// width, height, fps, preset and crf are then the source's. For giving a movie other sound.
+  std::filesystem::path video_source;
 };
 
 /// Writes one movie. Video: libx264, yuv420p, BT.709 matrix, limited ("tv") range, tagged as such
