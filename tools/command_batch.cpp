@@ -101,8 +101,8 @@ std::string StatusText(int status) {
 }
 
 // The source of an item, rendered by a child `viaface say` or `animate` into `work`.
-synth::RenderedSource RenderSource(const synth::BatchItem& item, const fs::path& work, bool sound_only,
-                                   const RenderArgs& render) {
+synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::path& work, bool sound_only,
+                                       const RenderArgs& render) {
   fs::create_directories(work);
   synth::RenderedSource out;
   out.movie = work / "source.mp4";
@@ -113,7 +113,7 @@ synth::RenderedSource RenderSource(const synth::BatchItem& item, const fs::path&
   if (item.from_text()) {
     std::string also = "wav,csv";
     for (const auto& a : item.also)
-      if (!sound_only && a != "csv") also += "," + std::string(a);
+      if (!sound_only && a != "csv") also.append(",").append(a);
     argv.insert(argv.end(), {"say", item.text, "--lang", item.lang, "--face", item.face, "--size", size, "--fps", fps,
                              "--seed", std::to_string(item.seed), "--head", item.head, "--audio",
                              item.condition == synth::StimulusCondition::kFaceAudio ? "face" : "tts", "--also", also,
@@ -138,19 +138,50 @@ synth::RenderedSource RenderSource(const synth::BatchItem& item, const fs::path&
   const int status = RunLogged(argv, log);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw InputError(item.id, argv[2], LastLine(log) + " (" + StatusText(status) + ")");
+  return out;
+}
+
+// What a source's render depends on: the items of a factorial plan share it across conditions
+// and SNRs (av, audio and video of a sentence are one render).
+std::string SourceKey(const synth::BatchItem& item, bool sound_only, const RenderArgs& render) {
+  nlohmann::json j = nlohmann::json::parse(synth::BatchItemParameters(item));
+  for (const char* key : {"id", "condition", "audio_from", "snr_db", "noise", "talkers"}) j.erase(key);
+  j["face_audio"] = item.condition == synth::StimulusCondition::kFaceAudio;
+  j["sound_only"] = sound_only;
+  if (sound_only) j.erase("size");
+  j["render"] = {render.codex, render.acoustic_model, render.assets, render.preset};
+  return base::Sha256Hex(j.dump()).substr(0, 24);
+}
+
+// RenderSourceInto, once per source for the whole batch folder: under DIR/.batch/sources/KEY,
+// made under a lock (workers of one or many shards may want it at once) and marked complete
+// last, so a render cut off by a kill is made again.
+synth::RenderedSource RenderSource(const synth::BatchItem& item, bool sound_only, const RenderArgs& render,
+                                   const fs::path& batch_dir) {
+  const fs::path folder = StateDir(batch_dir) / "sources" / SourceKey(item, sound_only, render);
+  fs::create_directories(folder.parent_path());
+  const fs::path lock_path = folder.string() + ".lock";
+  const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
+  if (lock < 0) throw InputError(lock_path.string(), "", std::string("cannot open: ") + std::strerror(errno));
+  while (::flock(lock, LOCK_EX) != 0 && errno == EINTR) {
+  }
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{lock};
+  const fs::path complete = folder / "complete";
+  if (!fs::exists(complete)) {
+    fs::remove_all(folder);
+    RenderSourceInto(item, folder, sound_only, render);
+    base::WriteFileAtomically(complete, item.id + "\n");
+  }
+  synth::RenderedSource out;
+  out.movie = folder / "source.mp4";
   if (item.from_text()) {
-    out.sound = corpus::ReadAudio(work / "source.wav");
-    out.markers = work / "source.csv";
+    out.sound = corpus::ReadAudio(folder / "source.wav");
+    out.markers = folder / "source.csv";
     if (!sound_only) {
-      for (const auto& a : item.also) {
-        const std::string ext = a == "textgrid" ? ".TextGrid" : "." + a;
-        if (a == "csv") {
-          fs::copy_file(work / "source.csv", work / "side.csv", fs::copy_options::overwrite_existing);
-          out.side_files.push_back(work / "side.csv");
-        } else {
-          out.side_files.push_back(work / ("source" + ext));
-        }
-      }
+      for (const auto& a : item.also) out.side_files.push_back(folder / (a == "textgrid" ? "source.TextGrid" : "source." + a));
     }
   } else {
     if (!item.audio.empty()) out.sound = corpus::ReadAudio(item.audio);
@@ -177,8 +208,8 @@ int RunItem(const BatchArgs& args) {
   synth::StimulusRecord record;
   int code = 0;
   try {
-    record = synth::MakeStimulus(*item, plan, dir, work, [&](const synth::BatchItem& i, const fs::path& w, bool sound_only) {
-      return RenderSource(i, w, sound_only, args.render);
+    record = synth::MakeStimulus(*item, plan, dir, work, [&](const synth::BatchItem& i, const fs::path&, bool sound_only) {
+      return RenderSource(i, sound_only, args.render, dir);
     });
   } catch (const std::exception& e) {
     record = {};

@@ -142,7 +142,7 @@ StimulusRecord MakeStimulus(const BatchItem& item, const std::vector<BatchItem>&
   }
   for (const auto& side : source.side_files) {
     const std::string name = item.id + side.extension().string();
-    fs::rename(side, work / name);
+    fs::copy_file(side, work / name, fs::copy_options::overwrite_existing);  // the source may be shared
     names.push_back(name);
   }
   for (const auto& name : names) fs::rename(work / name, batch_dir / name);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -18,6 +19,7 @@
 
 #include "cli_fixture.h"
 #include "run_viaface.h"
+#include "test_assets.h"
 #include "viaface/base/checksum.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/render/movie_writer.h"
@@ -75,6 +77,18 @@ class BatchCliTest : public viaface::testing::CliSuite<NewFixture> {
     return path;
   }
 };
+
+// `batch merge` of a folder of shards gives the single run's manifest, conditions file and
+// stimuli, byte for byte.
+void ExpectMergedEqual(const fs::path& sharded, const fs::path& whole) {
+  const auto merged = RunViaface("batch merge " + Quote(sharded));
+  ASSERT_EQ(merged.exit_code, 0) << merged.output;
+  EXPECT_EQ(ReadText(sharded / "manifest.jsonl"), ReadText(whole / "manifest.jsonl")) << sharded;
+  EXPECT_EQ(ReadText(sharded / "conditions.csv"), ReadText(whole / "conditions.csv")) << sharded;
+  for (const char* file : {"a.mp4", "b.mp4", "b.wav", "c.mp4", "d.mp4", "d.wav"}) {
+    EXPECT_EQ(ReadText(sharded / file), ReadText(whole / file)) << sharded / file;
+  }
+}
 
 constexpr const char* kHeader = "id,text,markers,face,size,condition,audio_from,snr_db,noise\n";
 
@@ -187,13 +201,28 @@ TEST_F(BatchCliTest, TwoShardsMergedEqualOneRunByteForByte) {
     const auto run = RunViaface(Batch(plan, sharded, std::string("--shard ") + shard));
     ASSERT_EQ(run.exit_code, 0) << run.output;
   }
-  const auto merged = RunViaface("batch merge " + Quote(sharded));
-  ASSERT_EQ(merged.exit_code, 0) << merged.output;
-  EXPECT_EQ(ReadText(sharded / "manifest.jsonl"), ReadText(whole / "manifest.jsonl"));
-  EXPECT_EQ(ReadText(sharded / "conditions.csv"), ReadText(whole / "conditions.csv"));
-  for (const char* file : {"a.mp4", "b.mp4", "b.wav", "c.mp4", "d.mp4", "d.wav"}) {
-    EXPECT_EQ(ReadText(sharded / file), ReadText(whole / file)) << file;
+  ExpectMergedEqual(sharded, whole);
+
+  // The two ways the README gives for many machines. GNU parallel, both shards at once into one folder:
+  if (std::system("command -v parallel > /dev/null") != 0) {
+    if (viaface::testing::AssetsRequired()) FAIL() << "GNU parallel is not installed (tools/debian-packages-test.txt)";
+    GTEST_SKIP() << "GNU parallel is not installed";
   }
+  const fs::path with_parallel = Dir() / "parallel";
+  const auto parallel = viaface::testing::RunShell("parallel --halt now,fail=1 " + std::string(VIAFACE_BINARY) + " --quiet " +
+                                                   Batch(plan, with_parallel, "--shard {}/2") + " ::: 0 1");
+  ASSERT_EQ(parallel.exit_code, 0) << parallel.output;
+  ExpectMergedEqual(with_parallel, whole);
+  // A Slurm job array: the project's job script, run as two array tasks would run it.
+  const fs::path with_slurm = Dir() / "slurm";
+  const fs::path script = fs::path(VIAFACE_SOURCE_DIR) / "tools" / "slurm" / "batch_array.sbatch";
+  for (int task : {0, 1}) {
+    const auto run = viaface::testing::RunShell("SLURM_ARRAY_TASK_ID=" + std::to_string(task) + " SLURM_ARRAY_TASK_COUNT=2 VIAFACE=" +
+                                                std::string(VIAFACE_BINARY) + " bash " + Quote(script) + " " + Quote(plan) + " " +
+                                                Quote(with_slurm) + " --codex " + Quote(Codex()) + " --preset ultrafast");
+    ASSERT_EQ(run.exit_code, 0) << run.output;
+  }
+  ExpectMergedEqual(with_slurm, whole);
 }
 
 // Kills a batch (the whole process group, as Ctrl-C or a cluster's scheduler does) once the
