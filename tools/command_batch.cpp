@@ -385,24 +385,31 @@ int RunBatch(const BatchArgs& args, const GlobalOptions& global) {
   progress.Done();
 
   // The manifest: every item of this shard that has a record, in plan order.
+  std::set<std::string> made_now;
+  for (const auto& item : todo) made_now.insert(item.id);
   std::vector<synth::StimulusRecord> records;
-  double seconds = 0;
+  double seconds_now = 0;
   int made = 0, failures = 0;
   for (const auto& item : items) {
     const fs::path path = RecordPath(dir, item.id);
     if (!fs::is_regular_file(path)) continue;
     records.push_back(synth::ParseStimulusRecord(ReadText(path), path.string()));
-    if (records.back().ok) ++made, seconds += records.back().duration_s;
-    else ++failures;
+    if (!records.back().ok) {
+      ++failures;
+    } else if (made_now.count(item.id)) {
+      ++made, seconds_now += records.back().duration_s;
+    }
   }
   WriteManifest(dir / ManifestName(shard), records);
   if (shard.count == 1) base::WriteFileAtomically(dir / "conditions.csv", ConditionsCsv(records));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  std::printf("batch %s%s: %zu items, %d made now, %d kept, %d failed, %d not run; %.1f s of stimulus in %.1f s "
-              "(%.2f s of stimulus a second, --jobs %d); peak memory of a job %.0f MiB\n",
-              dir.string().c_str(), shard.count > 1 ? (" shard " + args.shard).c_str() : "", items.size(),
-              made - skipped, skipped, failures, int(items.size()) - made - failures, seconds, wall,
-              wall > 0 ? (seconds - 0) / wall : 0.0, args.jobs, peak_rss_kib / 1024.0);
+  const int not_run = int(items.size()) - made - skipped - failures;
+  std::printf("batch %s%s: %zu items: %d made now, %d kept, %d failed, %d not run\n", dir.string().c_str(),
+              shard.count > 1 ? (" shard " + args.shard).c_str() : "", items.size(), made, skipped, failures, not_run);
+  if (made > 0)
+    std::printf("  %.1f s of stimulus in %.1f s of wall time: %.2f s of stimulus a second with --jobs %d; "
+                "peak memory of a job %.0f MiB\n",
+                seconds_now, wall, seconds_now / wall, args.jobs, peak_rss_kib / 1024.0);
   std::printf("manifest: %s\n", (dir / ManifestName(shard)).string().c_str());
   ::close(lock);
   return failures > 0 ? 1 : 0;

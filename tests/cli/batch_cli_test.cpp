@@ -185,6 +185,32 @@ TEST_F(BatchCliTest, EveryBadRowIsReportedWithItsNumberBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(out)) << "nothing is made when the plan is bad";
 }
 
+// An item that fails at run time (its marker file is not one) is recorded with its error and the
+// batch goes on; --fail-fast stops starting new items.
+TEST_F(BatchCliTest, AFailingItemIsRecordedAndTheBatchGoesOn) {
+  std::ofstream(Dir() / "garbage.csv") << "this is not,a marker file\n1,2\n";
+  const fs::path plan = WritePlan("failing.csv", std::string(kHeader) +
+                                                     "bad,,garbage.csv,builtin,160x120,video,,,\n"
+                                                     "good,The birch canoe slid on the smooth planks.,,builtin,160x120,video,,,\n");
+  const fs::path out = Dir() / "failing";
+  const auto run = RunViaface(Batch(plan, out));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_NE(run.output.find("item bad (row 2) failed"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("1 made now, 0 kept, 1 failed"), std::string::npos) << run.output;
+  const auto manifest = Manifest(out / "manifest.jsonl");
+  ASSERT_EQ(manifest.size(), 2u);
+  EXPECT_EQ(manifest.at("bad")["status"], "failed");
+  EXPECT_NE(manifest.at("bad")["error"].get<std::string>().find("garbage.csv"), std::string::npos) << manifest.at("bad");
+  EXPECT_EQ(manifest.at("good")["status"], "ok");
+  EXPECT_FALSE(fs::exists(out / "bad.mp4"));
+
+  const fs::path fast = Dir() / "fail-fast";
+  const auto stopped = RunViaface(Batch(plan, fast, "--fail-fast"));
+  EXPECT_EQ(stopped.exit_code, 1) << stopped.output;
+  EXPECT_NE(stopped.output.find("1 not run"), std::string::npos) << stopped.output;
+  EXPECT_FALSE(fs::exists(fast / "good.mp4"));
+}
+
 std::string FourItems() {
   return std::string(kHeader) +
          "a,The birch canoe slid on the smooth planks.,,builtin,160x120,av,,,\n"
