@@ -111,9 +111,9 @@ synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::p
   char fps[32];
   std::snprintf(fps, sizeof fps, "%.17g", item.fps);
   if (item.from_text()) {
-    std::string also = "wav,csv";
+    std::string also = "wav,csv,textgrid";
     for (const auto& a : item.also)
-      if (!sound_only && a != "csv") also.append(",").append(a);
+      if (!sound_only && a != "csv" && a != "textgrid") also.append(",").append(a);
     argv.insert(argv.end(), {"say", item.text, "--lang", item.lang, "--face", item.face, "--size", size, "--fps", fps,
                              "--seed", std::to_string(item.seed), "--head", item.head, "--audio",
                              item.condition == synth::StimulusCondition::kFaceAudio ? "face" : "tts", "--also", also,
@@ -180,12 +180,14 @@ synth::RenderedSource RenderSource(const synth::BatchItem& item, bool sound_only
   if (item.from_text()) {
     out.sound = corpus::ReadAudio(folder / "source.wav");
     out.markers = folder / "source.csv";
+    out.labels = folder / "source.TextGrid";
     if (!sound_only) {
       for (const auto& a : item.also) out.side_files.push_back(folder / (a == "textgrid" ? "source.TextGrid" : "source." + a));
     }
   } else {
     if (!item.audio.empty()) out.sound = corpus::ReadAudio(item.audio);
     if (item.from_markers()) out.markers = item.markers;
+    out.labels = item.labels;
   }
   return out;
 }
@@ -308,7 +310,9 @@ int RunBatch(const BatchArgs& args, const GlobalOptions& global) {
   const auto items = synth::ShardOf(plan, shard);
   const fs::path dir = args.output;
   fs::create_directories(StateDir(dir) / "work");
-  // One run per shard of a folder at a time; shards of one plan may share the folder.
+  // One run per shard of a folder at a time; shards of one plan may share the folder. The lock's
+  // descriptor is inherited by the workers on purpose: if only this process is killed, a rerun
+  // still refuses to start until its workers have finished their items.
   const fs::path lock_path = StateDir(dir) / ("lock-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count));
   const int lock = ::open(lock_path.c_str(), O_RDWR | O_CREAT, 0644);
   if (lock < 0 || ::flock(lock, LOCK_EX | LOCK_NB) != 0)

@@ -7,6 +7,7 @@
 #include "viaface/acoustics/speech_level.h"
 #include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
+#include "viaface/corpus/labels.h"
 #include "viaface/corpus/marker_file.h"
 #include "viaface/render/movie_writer.h"
 #include "viaface/synth/gestural_model.h"
@@ -63,7 +64,39 @@ StimulusFile Describe(const fs::path& dir, const std::string& name) {
   return file;
 }
 
+// `audio` delayed by `shift_s` (leading silence added, or the start cut when negative).
+corpus::Audio Shifted(corpus::Audio audio, double shift_s) {
+  const auto n = static_cast<std::ptrdiff_t>(std::llround(std::abs(shift_s) * audio.rate_hz));
+  if (shift_s > 0) {
+    audio.samples.insert(audio.samples.begin(), std::size_t(n), 0.0f);
+  } else if (n > 0) {
+    audio.samples.erase(audio.samples.begin(), audio.samples.begin() + std::min<std::ptrdiff_t>(n, std::ptrdiff_t(audio.samples.size())));
+  }
+  return audio;
+}
+
+// The speech phones of a label file, as (start, end).
+std::vector<std::pair<double, double>> SpeechPhones(const fs::path& file) {
+  const corpus::Labels labels = corpus::ReadLabels(file);
+  const corpus::LabelTier* tier = labels.Find(corpus::kPhoneTierName);
+  if (tier == nullptr) throw InputError(file.string(), "", "no phones tier to align by");
+  std::vector<std::pair<double, double>> out;
+  for (const auto& l : tier->labels)
+    if (!l.text.empty() && l.text != "pau" && l.text != "sil" && l.text != "sp") out.emplace_back(l.start_s, l.end_s);
+  if (out.empty()) throw InputError(file.string(), "", "no speech phones to align by");
+  return out;
+}
+
 }  // namespace
+
+double PhoneAlignmentShift(const fs::path& face_labels, const fs::path& partner_labels) {
+  const auto face = SpeechPhones(face_labels), partner = SpeechPhones(partner_labels);
+  if (face.size() != partner.size()) return face.front().first - partner.front().first;
+  double sum = 0;
+  for (std::size_t i = 0; i < face.size(); ++i)
+    sum += (face[i].first - partner[i].first) + (face[i].second - partner[i].second);
+  return sum / double(2 * face.size());
+}
 
 double AudioFaceLink(const corpus::Audio& sound, const fs::path& markers) {
   const corpus::MarkerTrack track = corpus::ReadMarkerFile(markers);
@@ -89,7 +122,7 @@ double AudioFaceLink(const corpus::Audio& sound, const fs::path& markers) {
   for (std::size_t i = 0; i < n; ++i) {
     saa += (a[i] - ma) * (a[i] - ma), sll += (l[i] - ml) * (l[i] - ml), sal += (a[i] - ma) * (l[i] - ml);
   }
-  if (saa <= 0 || sll <= 0) return std::nan("");
+  if (saa <= 1e-12 * double(n) || sll <= 1e-12 * double(n)) return std::nan("");  // constant: no correlation
   return sal / std::sqrt(saa * sll);
 }
 
@@ -113,7 +146,14 @@ StimulusRecord MakeStimulus(const BatchItem& item, const std::vector<BatchItem>&
     if (partner == plan.end()) throw InputError(item.id, "audio_from", "no item '" + item.audio_from + "' in the plan");
     const RenderedSource other = render(*partner, work / "partner", true);
     if (!other.sound) throw InputError(item.id, "audio_from", "item '" + item.audio_from + "' has no sound");
-    speech = FitToDuration(AtStimulusLevel(*other.sound), duration);
+    corpus::Audio placed = AtStimulusLevel(*other.sound);
+    if (item.align == "phones") {
+      if (source.labels.empty() || other.labels.empty())
+        throw InputError(item.id, "align", "align phones needs the phones of both items (text items, or labels)");
+      record.audio_shift_s = PhoneAlignmentShift(source.labels, other.labels);
+      placed = Shifted(std::move(placed), record.audio_shift_s);
+    }
+    speech = FitToDuration(std::move(placed), duration);
   } else if (item.condition != StimulusCondition::kVideo) {
     if (!source.sound) throw InputError(item.id, "condition", std::string(ToString(item.condition)) + " needs sound, and the source has none (give audio)");
     speech = FitToDuration(AtStimulusLevel(*source.sound), duration);
@@ -170,6 +210,7 @@ std::string FormatStimulusRecord(const StimulusRecord& r) {
   j["snr_db_achieved"] = r.snr_db_achieved ? nlohmann::ordered_json(rounded(*r.snr_db_achieved, 1e-3)) : nlohmann::ordered_json();
   j["mix_scale"] = rounded(r.mix_scale, 1e-4);
   j["link_r"] = r.link_r ? nlohmann::ordered_json(rounded(*r.link_r, 1e-4)) : nlohmann::ordered_json();
+  if (r.audio_shift_s != 0) j["audio_shift_s"] = rounded(r.audio_shift_s, 1e-5);
   return j.dump();
 }
 
@@ -189,6 +230,7 @@ StimulusRecord ParseStimulusRecord(const std::string& line, const std::string& p
     if (!j.at("snr_db_achieved").is_null()) r.snr_db_achieved = j["snr_db_achieved"].get<double>();
     r.mix_scale = j.at("mix_scale").get<double>();
     if (!j.at("link_r").is_null()) r.link_r = j["link_r"].get<double>();
+    if (j.contains("audio_shift_s")) r.audio_shift_s = j["audio_shift_s"].get<double>();
   } catch (const nlohmann::json::exception& e) {
     throw InputError(place, "", std::string("not a batch record: ") + e.what());
   }

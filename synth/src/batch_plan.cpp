@@ -37,7 +37,7 @@ const char* ToString(NoiseKind kind) {
 const std::vector<std::string>& BatchPlanColumns() {
   static const std::vector<std::string> columns = {
       "id",    "text", "lang",  "markers", "audio", "labels", "vpt",  "face",       "size", "fps",
-      "condition", "audio_from", "snr_db", "noise", "talkers", "head", "view", "background", "seed", "also"};
+      "condition", "audio_from", "align", "snr_db", "noise", "talkers", "head", "view", "background", "seed", "also"};
   return columns;
 }
 
@@ -270,6 +270,9 @@ void ParseRow(const RawRow& row, const fs::path& base, const std::string& file, 
     problem("condition incongruent needs audio_from (the id whose sound it plays)");
   if (item.condition != StimulusCondition::kIncongruent && !item.audio_from.empty())
     problem("audio_from is only for condition incongruent");
+  if (!get("align").empty()) item.align = get("align");
+  if (item.align != "start" && item.align != "phones") problem("align '" + item.align + "': expected start or phones");
+  if (!get("align").empty() && item.condition != StimulusCondition::kIncongruent) problem("align is only for condition incongruent");
   if (item.condition == StimulusCondition::kFaceAudio && !item.from_text() && sources == 1)
     problem("condition face-audio needs a text source (say --audio face)");
   if (const std::string snr = get("snr_db"); !snr.empty()) {
@@ -386,7 +389,7 @@ std::string BatchItemParameters(const BatchItem& item) {
   j["size"] = std::to_string(item.width) + "x" + std::to_string(item.height);
   j["fps"] = item.fps;
   j["condition"] = ToString(item.condition);
-  if (!item.audio_from.empty()) j["audio_from"] = item.audio_from;
+  if (!item.audio_from.empty()) j["audio_from"] = item.audio_from, j["align"] = item.align;
   if (item.snr_db) {
     j["snr_db"] = *item.snr_db;
     j["noise"] = ToString(item.noise);

@@ -23,6 +23,7 @@
 #include "viaface/base/checksum.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/render/movie_writer.h"
+#include "viaface/synth/batch_item.h"
 
 namespace fs = std::filesystem;
 
@@ -185,6 +186,32 @@ TEST_F(BatchCliTest, EveryBadRowIsReportedWithItsNumberBeforeAnyWork) {
   EXPECT_FALSE(fs::exists(out)) << "nothing is made when the plan is bad";
 }
 
+// McGurk-style: the face of "Ba." with the speech of "Ga.", placed by their phones; the shift is
+// the one the two items' own TextGrids give, and the sound is the partner's, delayed by it.
+TEST_F(BatchCliTest, AnIncongruentPairIsAlignedByItsPhones) {
+  const fs::path plan = WritePlan("mcgurk.csv",
+                                  "id,text,face,size,condition,audio_from,align,also\n"
+                                  "ba,Ba.,builtin,160x120,av,,,textgrid\n"
+                                  "ga,Ga.,builtin,160x120,av,,,textgrid\n"
+                                  "ga-on-ba,Ba.,builtin,160x120,incongruent,ga,phones,\n");
+  const fs::path out = Dir() / "mcgurk";
+  const auto run = RunViaface(Batch(plan, out));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto manifest = Manifest(out / "manifest.jsonl");
+  const double shift = viaface::synth::PhoneAlignmentShift(out / "ba.TextGrid", out / "ga.TextGrid");
+  ASSERT_TRUE(manifest.at("ga-on-ba").contains("audio_shift_s")) << manifest.at("ga-on-ba");
+  EXPECT_NEAR(manifest.at("ga-on-ba")["audio_shift_s"].get<double>(), shift, 1e-5);
+  const auto partner = viaface::corpus::ReadAudio(out / "ga.wav");
+  const auto played = viaface::corpus::ReadAudio(out / "ga-on-ba.wav");
+  const long offset = std::lround(shift * partner.rate_hz);
+  int compared = 0;
+  for (long i = std::max(0L, offset); i < long(played.samples.size()) && i - offset < long(partner.samples.size()); i += 31) {
+    ASSERT_EQ(played.samples[i], partner.samples[i - offset]) << "sample " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);
+}
+
 // An item that fails at run time (its marker file is not one) is recorded with its error and the
 // batch goes on; --fail-fast stops starting new items.
 TEST_F(BatchCliTest, AFailingItemIsRecordedAndTheBatchGoesOn) {
@@ -273,6 +300,9 @@ TEST_F(BatchCliTest, AKilledBatchLeavesNoPartialFileAndTheRerunKeepsWhatWasMade)
   kill(-pid, SIGKILL);
   int status = 0;
   waitpid(pid, &status, 0);
+  // The workers hold the folder's lock too (they inherit it, so that a rerun cannot start while
+  // a killed batch's workers live on): wait until the whole group is gone.
+  for (int i = 0; i < 500 && kill(-pid, 0) == 0; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   // Under the output names: only whole files (a stimulus is renamed into place when complete).
   std::map<std::string, std::string> before;
   for (const auto& entry : fs::directory_iterator(out)) {

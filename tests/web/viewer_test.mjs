@@ -216,8 +216,10 @@ async function checkControls(page, duration) {
     samples.push(await sampleSync(page));
   }
   const last = samples[samples.length - 1];
-  check(!(await page.evaluate(() => window.viafaceViewer.audio.paused)) && last.audioTime > 0.3,
-        `a click on play plays the audio (at ${last.audioTime.toFixed(3)} s after ~0.6 s)`);
+  // Playing, or (on a loaded machine, where the samples take longer than the clip) played to the end.
+  const state = await page.evaluate(() => ({ paused: window.viafaceViewer.audio.paused, ended: window.viafaceViewer.audio.ended }));
+  check((!state.paused || state.ended) && last.audioTime > 0.3,
+        `a click on play plays the audio (at ${last.audioTime.toFixed(3)} s after ~0.6 s${state.ended ? ', ended' : ''})`);
   check(samples.every((s, i) => s.tracks > 0 && s.worst < 1e-3 && (i === 0 || s.t > samples[i - 1].t)),
         `while playing, the face's morph weights are the clip's at the audio time of each frame drawn (worst ${Math.max(...samples.map((s) => s.worst)).toExponential(1)}, times ${samples.map((s) => s.t.toFixed(3)).join(', ')} s)`);
   // Frames are drawn at the display's rate (here SwiftShader's, a few per second under load).
@@ -237,8 +239,10 @@ async function checkControls(page, duration) {
   const scrubbed = await sampleSync(page);
   check(Math.abs(scrubbed.audioTime - 1.5) < 0.01 && Math.abs(scrubbed.t - 1.5) < 0.01 && scrubbed.worst < 1e-3,
         `after the end, the scrub slider moves audio and face back to 1.5 s (audio ${scrubbed.audioTime.toFixed(3)}, face ${scrubbed.t.toFixed(3)}, morph weights off the clip's by ${scrubbed.worst.toFixed(3)})`);
-  // At a quarter speed, so that a loaded machine cannot reach the end between the two clicks.
+  // From the start at a quarter speed, so that a loaded machine cannot reach the end between the
+  // two clicks (a 2 s clip then lasts 8 s).
   await page.locator('.viaface-speed').selectOption('0.25');
+  await page.evaluate(() => window.viafaceViewer.seek(0));
   await play.click();
   const started = await page.evaluate(() => !window.viafaceViewer.audio.paused);
   await play.click();

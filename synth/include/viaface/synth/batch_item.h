@@ -24,6 +24,7 @@ struct RenderedSource {
   std::filesystem::path movie;
   std::optional<corpus::Audio> sound;     // the clean speech, as long as the movie (none: silent source)
   std::filesystem::path markers;          // marker file of the face (say --also csv, or the item's own markers)
+  std::filesystem::path labels;           // its phones (say --also textgrid, or the item's labels), if any
   std::vector<std::filesystem::path> side_files;  // --also files to keep beside the stimulus
 };
 
@@ -51,6 +52,7 @@ struct StimulusRecord {
   double mix_scale = 1;     // < 1: the mixture was scaled down to stay below full scale
   std::optional<double> link_r;  // face ↔ sound: Pearson r of frame log RMS and lip aperture
   std::uint64_t noise_seed = 0;
+  double audio_shift_s = 0;  // incongruent: the partner's speech delayed by this (align)
 };
 std::string FormatStimulusRecord(const StimulusRecord& record);  // one line of JSON, no newline
 /// Parses a manifest line; throws InputError naming `place`.
@@ -62,6 +64,12 @@ StimulusRecord ParseStimulusRecord(const std::string& line, const std::string& p
 StimulusRecord MakeStimulus(const BatchItem& item, const std::vector<BatchItem>& plan,
                             const std::filesystem::path& batch_dir, const std::filesystem::path& work,
                             const SourceRenderer& render);
+
+/// align phones: how far to delay `partner`'s speech so that its speech phones (not pau, sil, sp
+/// or empty) line up with `face`'s — the mean difference of the phone boundaries when both have
+/// as many speech phones, else the difference of the first speech phone's onsets. Throws
+/// InputError when either has no phones tier or no speech phone.
+double PhoneAlignmentShift(const std::filesystem::path& face_labels, const std::filesystem::path& partner_labels);
 
 /// Pearson r between the log RMS of each frame of `sound` (frame f: samples of [f, f+1) / fps)
 /// and the lip aperture (LIP_UPPER–LIP_LOWER, mm) of `markers`; frames where either is missing

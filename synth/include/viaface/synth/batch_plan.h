@@ -32,6 +32,11 @@ struct BatchItem {
   double fps = 60;
   StimulusCondition condition = StimulusCondition::kAv;
   std::string audio_from;           // incongruent: the id whose sound this item plays
+  /// incongruent: how the partner's speech is placed under the face. start: both from 0;
+  /// phones: shifted (not warped) so that the two items' speech phones line up best — the mean
+  /// difference of their boundaries when both have as many phones (McGurk pairs such as /ba/ and
+  /// /ga/), else the first speech phone's onset.
+  std::string align = "start";
   std::optional<double> snr_db;     // speech in noise: SNR on the speech's active level (P.56)
   NoiseKind noise = NoiseKind::kWhite;
   int talkers = 6;                  // babble: text-to-speech talkers summed
