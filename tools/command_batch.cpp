@@ -259,38 +259,6 @@ std::string ManifestName(const synth::Shard& shard) {
   return "manifest.shard-" + std::to_string(shard.index) + "-of-" + std::to_string(shard.count) + ".jsonl";
 }
 
-std::string CsvField(const std::string& value) {
-  if (value.find_first_of(",\"\n\r") == std::string::npos) return value;
-  std::string out = "\"";
-  for (char c : value) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
-
-// PsychoPy's conditions file (its loop's conditionsFile): a header and a row per trial, the
-// movie and sound relative to the file.
-std::string ConditionsCsv(const std::vector<synth::StimulusRecord>& records) {
-  std::string csv = "id,movie,sound,condition,snr_db,noise,text,face,duration_s\n";
-  for (const auto& r : records) {
-    if (!r.ok) continue;
-    const auto p = nlohmann::json::parse(r.parameters);
-    std::string movie, sound;
-    for (const auto& f : r.files) {
-      if (f.path.size() > 4 && f.path.compare(f.path.size() - 4, 4, ".mp4") == 0) movie = f.path;
-      if (f.path == r.id + ".wav") sound = f.path;
-    }
-    char duration[32];
-    std::snprintf(duration, sizeof duration, "%.4f", r.duration_s);
-    auto text_of = [&](const char* key) { return p.contains(key) ? (p[key].is_string() ? p[key].get<std::string>() : p[key].dump()) : std::string(); };
-    csv += CsvField(r.id) + "," + CsvField(movie) + "," + CsvField(sound) + "," + text_of("condition") + "," +
-           text_of("snr_db") + "," + text_of("noise") + "," + CsvField(text_of("text")) + "," + CsvField(text_of("face")) +
-           "," + duration + "\n";
-  }
-  return csv;
-}
-
 void WriteManifest(const fs::path& path, const std::vector<synth::StimulusRecord>& records) {
   std::string text;
   for (const auto& r : records) text += synth::FormatStimulusRecord(r) + "\n";
@@ -405,7 +373,7 @@ int RunBatch(const BatchArgs& args, const GlobalOptions& global) {
     }
   }
   WriteManifest(dir / ManifestName(shard), records);
-  if (shard.count == 1) base::WriteFileAtomically(dir / "conditions.csv", ConditionsCsv(records));
+  if (shard.count == 1) base::WriteFileAtomically(dir / "conditions.csv", synth::FormatConditionsCsv(records));
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const int not_run = int(items.size()) - made - skipped - failures;
   std::printf("batch %s%s: %zu items: %d made now, %d kept, %d failed, %d not run\n", dir.string().c_str(),
@@ -449,7 +417,7 @@ int MergeManifests(const std::vector<std::string>& dirs, const std::string& outp
   const fs::path out = output.empty() ? fs::path(dirs.front()) : fs::path(output);
   fs::create_directories(out);
   WriteManifest(out / "manifest.jsonl", records);
-  base::WriteFileAtomically(out / "conditions.csv", ConditionsCsv(records));
+  base::WriteFileAtomically(out / "conditions.csv", synth::FormatConditionsCsv(records));
   std::printf("merged %zu records into %s\n", records.size(), (out / "manifest.jsonl").string().c_str());
   return 0;
 }

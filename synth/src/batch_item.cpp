@@ -214,6 +214,26 @@ std::string FormatStimulusRecord(const StimulusRecord& r) {
   return j.dump();
 }
 
+std::string FormatConditionsCsv(const std::vector<StimulusRecord>& records) {
+  std::string csv = "id,movie,sound,condition,snr_db,noise,text,face,duration_s\n";
+  for (const auto& r : records) {
+    if (!r.ok) continue;
+    const auto p = nlohmann::json::parse(r.parameters);
+    std::string movie, sound;
+    for (const auto& f : r.files) {
+      if (f.path.size() > 4 && f.path.compare(f.path.size() - 4, 4, ".mp4") == 0) movie = f.path;
+      if (f.path == r.id + ".wav") sound = f.path;
+    }
+    char duration[32];
+    std::snprintf(duration, sizeof duration, "%.4f", r.duration_s);
+    auto text_of = [&](const char* key) { return p.contains(key) ? (p[key].is_string() ? p[key].get<std::string>() : p[key].dump()) : std::string(); };
+    csv += QuoteCsvField(r.id) + "," + QuoteCsvField(movie) + "," + QuoteCsvField(sound) + "," + text_of("condition") + "," +
+           text_of("snr_db") + "," + text_of("noise") + "," + QuoteCsvField(text_of("text")) + "," + QuoteCsvField(text_of("face")) +
+           "," + duration + "\n";
+  }
+  return csv;
+}
+
 StimulusRecord ParseStimulusRecord(const std::string& line, const std::string& place) {
   StimulusRecord r;
   try {

@@ -413,6 +413,16 @@ std::uint64_t NoiseSeed(const BatchItem& item) {
   return z ^ (z >> 31);
 }
 
+std::string QuoteCsvField(const std::string& value) {
+  if (value.find_first_of(",\"\n\r") == std::string::npos) return value;
+  std::string out = "\"";
+  for (char c : value) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
 Shard ParseShard(const std::string& text) {
   Shard shard;
   char slash = 0, rest = 0;
@@ -430,16 +440,6 @@ std::vector<BatchItem> ShardOf(const std::vector<BatchItem>& items, const Shard&
 }
 
 namespace {
-
-std::string CsvField(const std::string& value) {
-  if (value.find_first_of(",\"\n\r") == std::string::npos) return value;
-  std::string out = "\"";
-  for (char c : value) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  return out + "\"";
-}
 
 std::string SnrName(double snr) {
   char text[32];
@@ -502,7 +502,7 @@ std::string FormatFactorialPlan(const FactorialPlanOptions& options) {
         }
         for (std::size_t k = 0; k < columns.size(); ++k) {
           const auto it = row.find(columns[k]);
-          csv.append(k ? "," : "").append(it == row.end() ? "" : CsvField(it->second));
+          csv.append(k ? "," : "").append(it == row.end() ? "" : QuoteCsvField(it->second));
         }
         csv += "\n";
       }

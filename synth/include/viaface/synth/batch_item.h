@@ -58,6 +58,11 @@ std::string FormatStimulusRecord(const StimulusRecord& record);  // one line of 
 /// Parses a manifest line; throws InputError naming `place`.
 StimulusRecord ParseStimulusRecord(const std::string& line, const std::string& place);
 
+/// PsychoPy's conditions file (a loop's conditionsFile) of the items made: a header (id, movie,
+/// sound, condition, snr_db, noise, text, face, duration_s) and a row per ok record, the files
+/// relative to the batch folder.
+std::string FormatConditionsCsv(const std::vector<StimulusRecord>& records);
+
 /// Makes `item` into `batch_dir` (ID.mp4, ID.wav when it has sound, its --also side files), each
 /// file written atomically; `plan` gives incongruent partners. Throws on failure (nothing of
 /// the item is then left under its names).

@@ -76,6 +76,9 @@ struct Shard {
 Shard ParseShard(const std::string& text);  // UsageError for anything but I/N with 0 ≤ I < N
 std::vector<BatchItem> ShardOf(const std::vector<BatchItem>& items, const Shard& shard);
 
+/// A CSV field as RFC 4180 writes it: quoted (quotes doubled) when it holds a comma, quote or line break.
+std::string QuoteCsvField(const std::string& value);
+
 /// A full-factorial plan: every sentence × condition × SNR (an empty SNR list: clean only).
 /// Faces are counterbalanced across sentences and conditions by a Latin square (the face of
 /// sentence s in condition c is faces[(s + c) mod F]), so every face appears equally often in
