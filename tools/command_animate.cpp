@@ -92,13 +92,26 @@ Eigen::Vector3f ParseColour(const std::string& text) {
   return linear;
 }
 
+void AddViewOptions(CLI::App& command, ViewArgs& args) {
+  command.add_option("--view", args.view, "View angle YAW,PITCH in degrees (turns the camera about the framed face)")
+      ->capture_default_str();
+  command.add_option("--background", args.background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();
+}
+
+void ApplyView(const ViewArgs& args, render::RenderOptions& render) {
+  if (std::sscanf(args.view.c_str(), "%f,%f", &render.yaw_deg, &render.pitch_deg) != 2)
+    throw UsageError("--view '" + args.view + "': expected YAW,PITCH in degrees, e.g. 30,0");
+  render.background = ParseColour(args.background);
+}
+
 // Named, not anonymous: the CLI is a unity build (tools/CMakeLists.txt), and there the helpers of
 // several command files share one translation unit.
 namespace animate_command {
 
 struct AnimateArgs {
-  std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output, view = "0,0";
-  std::string background = "#7a808a", assets, skin, hair;
+  std::string markers, viapoints, audio, face = "auto", head = "natural", size, aspect, output;
+  std::string assets, skin, hair;
+  ViewArgs view;
   std::string acoustic_model, labels;  // --audio face: the face-to-acoustics model, optional phone labels
   std::vector<std::string> head_markers, ignore_markers, also;
   MotionExportArgs exports;
@@ -118,11 +131,9 @@ void RunAnimate(const AnimateArgs& args, const GlobalOptions& global) {
   options.framing = look.framing;
   options.eyes = look.eyes;
   options.seed = look.seed;
-  if (std::sscanf(args.view.c_str(), "%f,%f", &options.render.yaw_deg, &options.render.pitch_deg) != 2)
-    throw UsageError("--view '" + args.view + "': expected YAW,PITCH in degrees, e.g. 30,0");
+  ApplyView(args.view, options.render);
   // MSAA costs about 4x per frame on llvmpipe: movies default to 1 sample, stills to 4.
   options.render.samples = args.samples > 0 ? args.samples : (args.still_s >= 0.0 ? 4 : 1);
-  options.render.background = ParseColour(args.background);
   options.head = synth::ParseHeadMode(args.head);
   options.audio_tolerance_s = args.audio_tolerance_s;
   options.ignore_markers = args.ignore_markers;
@@ -291,9 +302,7 @@ void AddAnimateCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
   AddLookOptions(*cmd, args->look);
   AddPersonOptions(*cmd, args->skin, args->hair);
-  cmd->add_option("--view", args->view, "View angle YAW,PITCH in degrees (turns the camera about the framed face)")
-      ->capture_default_str();
-  cmd->add_option("--background", args->background, "Background colour, #RRGGBB (sRGB)")->capture_default_str();
+  AddViewOptions(*cmd, args->view);
   cmd->add_option("--samples", args->samples, "MSAA samples per pixel (1 = off; default 1 for movies, 4 for stills)")
       ->check(CLI::Range(1, 16));
   cmd->add_option("--audio-tolerance", args->audio_tolerance_s,

@@ -120,6 +120,8 @@ synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::p
                              "--preset", sound_only ? "ultrafast" : render.preset});
     if (!render.codex.empty()) argv.insert(argv.end(), {"--codex", render.codex});
     if (!render.acoustic_model.empty()) argv.insert(argv.end(), {"--acoustic-model", render.acoustic_model});
+    if (!item.view.empty()) argv.insert(argv.end(), {"--view", item.view});
+    if (!item.background.empty()) argv.insert(argv.end(), {"--background", item.background});
   } else {
     argv.push_back("animate");
     if (item.from_markers()) argv.insert(argv.end(), {"--markers", item.markers.string()});

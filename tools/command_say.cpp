@@ -43,6 +43,7 @@ struct SayArgs {
   bool explain = false;
   bool text_given = false;  // the TEXT argument was on the command line (perhaps empty)
   LookArgs look;
+  ViewArgs view;
 };
 
 std::string ReadText(const std::string& path) {
@@ -124,6 +125,7 @@ synth::SayOptions MakeOptions(const SayArgs& args, frontend::Language language) 
   options.head = synth::ParseHeadMode(args.head);
   options.fps = args.fps;
   ParseSizeOrAspect(args.size, args.aspect, options.render.width, options.render.height);
+  ApplyView(args.view, options.render);
   const Look look = ParseLook(args.look);
   options.framing = look.framing;
   options.eyes = look.eyes;
@@ -400,6 +402,7 @@ void AddSayCommand(CLI::App& app, const GlobalOptions& global) {
   cmd->add_option("--size", args->size, "Frame size WxH (default 640x480, or the --aspect's)");
   cmd->add_option("--aspect", args->aspect, "Instead of --size: 16:9 (1280x720) or 4:3 (640x480)");
   AddLookOptions(*cmd, args->look);
+  AddViewOptions(*cmd, args->view);
   AddPersonOptions(*cmd, args->skin, args->hair);
   cmd->add_option("--also", args->also,
                   "Side files beside the movie (OUT.wav, OUT.csv, OUT.TextGrid, OUT.vpt): wav (the speech, 16-bit), "

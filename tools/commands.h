@@ -73,6 +73,14 @@ struct Look {
 };
 Look ParseLook(const LookArgs& args);
 
+/// The camera's angle and the background, shared by say and animate: --view, --background.
+struct ViewArgs {
+  std::string view = "0,0", background = "#7a808a";
+};
+void AddViewOptions(CLI::App& command, ViewArgs& args);
+/// Sets render.yaw_deg, pitch_deg and background (linear RGB); UsageError for a bad value.
+void ApplyView(const ViewArgs& args, render::RenderOptions& render);
+
 /// The options of the motion exports (--also arkit, visemes, glb, web), shared by say and animate
 /// (export_options.cpp).
 struct MotionExportArgs {

@@ -308,8 +308,18 @@ void ParseRow(const RawRow& row, const fs::path& base, const std::string& file, 
   }
   item.view = get("view");
   item.background = get("background");
-  if ((!item.view.empty() || !item.background.empty()) && item.from_text())
-    problem("view and background are for markers and vpt items (animate); say frames the head itself");
+  if (!item.view.empty()) {
+    float yaw = 0, pitch = 0;
+    char rest = 0;
+    if (std::sscanf(item.view.c_str(), "%f,%f%c", &yaw, &pitch, &rest) != 2 || std::abs(yaw) > 180 || std::abs(pitch) > 90)
+      problem("view '" + item.view + "': expected YAW,PITCH in degrees (|yaw| ≤ 180, |pitch| ≤ 90)");
+  }
+  if (!item.background.empty()) {
+    unsigned rgb = 0;
+    char rest = 0;
+    if (item.background.size() != 7 || std::sscanf(item.background.c_str(), "#%6x%c", &rgb, &rest) != 1)
+      problem("background '" + item.background + "': expected #RRGGBB");
+  }
   if (const std::string seed = get("seed"); !seed.empty()) {
     char* end = nullptr;
     const unsigned long long value = std::strtoull(seed.c_str(), &end, 10);

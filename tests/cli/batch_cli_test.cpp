@@ -212,6 +212,28 @@ TEST_F(BatchCliTest, AnIncongruentPairIsAlignedByItsPhones) {
   EXPECT_GT(compared, 100);
 }
 
+// A text item's view and background reach say: the corner of the frame is the plan's colour.
+TEST_F(BatchCliTest, ViewAndBackgroundOfATextItemReachTheMovie) {
+  const fs::path plan = WritePlan("view.csv",
+                                  "id,text,face,size,condition,view,background\n"
+                                  "turned,Ba.,builtin,160x120,video,\"30,5\",#204080\n"
+                                  "front,Ba.,builtin,160x120,video,,\n");
+  const fs::path out = Dir() / "view";
+  const auto run = RunViaface(Batch(plan, out));
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const auto turned = viaface::render::DecodeMovieFrame(out / "turned.mp4", 10);
+  const auto front = viaface::render::DecodeMovieFrame(out / "front.mp4", 10);
+  const auto corner = turned.Pixel(3, 3);
+  EXPECT_NEAR(corner[0], 0x20, 6);
+  EXPECT_NEAR(corner[1], 0x40, 6);
+  EXPECT_NEAR(corner[2], 0x80, 6);
+  EXPECT_NEAR(front.Pixel(3, 3)[2], 0x8a, 6) << "the default grey";
+  int differ = 0;
+  for (int y = 20; y < 100; y += 2)
+    for (int x = 40; x < 120; x += 2) differ += std::abs(int(turned.Pixel(x, y)[1]) - int(front.Pixel(x, y)[1])) > 20;
+  EXPECT_GT(differ, 200) << "the turned face looks like the front view";
+}
+
 // An item that fails at run time (its marker file is not one) is recorded with its error and the
 // batch goes on; --fail-fast stops starting new items.
 TEST_F(BatchCliTest, AFailingItemIsRecordedAndTheBatchGoesOn) {

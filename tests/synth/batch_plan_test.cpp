@@ -86,6 +86,10 @@ TEST_F(BatchPlanTest, SnrBoundsAndBadCsvShapes) {
   EXPECT_NE(ErrorOf(Write("d.txt", "id\n")).find(".csv or .jsonl"), std::string::npos);
   EXPECT_NE(ErrorOf(Write("e.csv", "")).find("empty"), std::string::npos);
   EXPECT_EQ(ErrorOf(Write("f.csv", "id,text,snr_db\na,x,-30\nb,x,40\n")), "");
+  const std::string look = ErrorOf(Write("g.csv", "id,text,view,background\na,x,\"30\",#7a808a\nb,x,\"30,0\",grey\nc,x,\"-30,10\",#204080\n"));
+  EXPECT_NE(look.find("row 2: view '30'"), std::string::npos) << look;
+  EXPECT_NE(look.find("row 3: background 'grey'"), std::string::npos) << look;
+  EXPECT_EQ(look.find("row 4"), std::string::npos) << look;
 }
 
 TEST(BatchShardTest, ShardsPartitionThePlanDeterministically) {

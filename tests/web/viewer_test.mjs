@@ -209,17 +209,20 @@ async function checkControls(page, duration) {
   const play = page.locator('.viaface-play');
   check(await play.isVisible(), 'the play button is visible');
   await page.evaluate(() => window.viafaceViewer.seek(0));
+  // At half speed, so that on a loaded machine (frames drawn a few times a second, each sample
+  // slow to take) the four samples still fall inside the clip.
+  await page.locator('.viaface-speed').selectOption('0.5');
   await play.click();
   const samples = [];
   for (let i = 0; i < 4; ++i) {
-    await page.waitForTimeout(150);
+    await page.waitForTimeout(200);
     samples.push(await sampleSync(page));
   }
   const last = samples[samples.length - 1];
   // Playing, or (on a loaded machine, where the samples take longer than the clip) played to the end.
   const state = await page.evaluate(() => ({ paused: window.viafaceViewer.audio.paused, ended: window.viafaceViewer.audio.ended }));
   check((!state.paused || state.ended) && last.audioTime > 0.3,
-        `a click on play plays the audio (at ${last.audioTime.toFixed(3)} s after ~0.6 s${state.ended ? ', ended' : ''})`);
+        `a click on play plays the audio (at ${last.audioTime.toFixed(3)} s after ~0.8 s at half speed${state.ended ? ', ended' : ''})`);
   check(samples.every((s, i) => s.tracks > 0 && s.worst < 1e-3 && (i === 0 || s.t > samples[i - 1].t)),
         `while playing, the face's morph weights are the clip's at the audio time of each frame drawn (worst ${Math.max(...samples.map((s) => s.worst)).toExponential(1)}, times ${samples.map((s) => s.t.toFixed(3)).join(', ')} s)`);
   // Frames are drawn at the display's rate (here SwiftShader's, a few per second under load).

@@ -41,8 +41,8 @@ struct BatchItem {
   NoiseKind noise = NoiseKind::kWhite;
   int talkers = 6;                  // babble: text-to-speech talkers summed
   std::string head = "natural";     // natural | fixed | scaled:K
-  std::string view;                 // YAW,PITCH in degrees (markers and vpt items: animate --view)
-  std::string background;           // #rrggbb (markers and vpt items)
+  std::string view;                 // YAW,PITCH in degrees (say / animate --view); empty: 0,0
+  std::string background;           // #rrggbb (--background); empty: the default grey
   std::uint64_t seed = 1;           // blinks, gaze, head drift; the noise's seed is derived from it and the id
   std::vector<std::string> also;    // say's side files kept beside the stimulus: csv, textgrid, vpt
 
