@@ -1,8 +1,9 @@
 #include "viaface/base/atomic_output_folder.h"
 
+#include "viaface/base/atomic_output_file.h"
+
 #include <unistd.h>
 
-#include <atomic>
 #include <cassert>
 #include <string>
 #include <system_error>
@@ -11,11 +12,6 @@
 #include "viaface/base/error.h"
 
 namespace viaface::base {
-namespace {
-
-std::atomic<unsigned> temp_counter{0};
-
-}  // namespace
 
 AtomicOutputFolder::AtomicOutputFolder(std::filesystem::path final_path) : final_path_(std::move(final_path)) {
   while (!final_path_.empty() && !final_path_.has_filename()) final_path_ = final_path_.parent_path();  // "dir/"
@@ -29,10 +25,7 @@ AtomicOutputFolder::AtomicOutputFolder(std::filesystem::path final_path) : final
   if (!std::filesystem::is_directory(parent, error)) {
     throw InputError(final_path_.string(), "", "cannot write: folder '" + parent.string() + "' does not exist");
   }
-  std::string name = ".";  // appended: GCC 12 warns falsely on "." + string (-Wrestrict, PR 105329)
-  name += final_path_.filename().string();
-  name += ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(temp_counter.fetch_add(1));
-  temp_path_ = final_path_.parent_path() / name;
+  temp_path_ = TemporaryBeside(final_path_);
   std::filesystem::remove_all(temp_path_, error);
   if (!std::filesystem::create_directory(temp_path_, error)) {
     throw InputError(temp_path_.string(), "", "cannot create folder: " + error.message());

@@ -1,3 +1,4 @@
+#include "viaface/base/atomic_output_folder.h"
 #include "viaface/synth/corpus_simulation.h"
 
 #include <unistd.h>
@@ -244,9 +245,18 @@ SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationS
     throw InputError("script", "", "mixes languages en and ja: simulate each into its own corpus (SimulationOptions::languages)");
   const std::string language = *languages.begin();
 
-  std::filesystem::create_directories(out_dir / "markers");
-  std::filesystem::create_directories(out_dir / "audio");
-  std::filesystem::create_directories(out_dir / "labels");
+  // All or nothing: the corpus is written into a temporary folder beside out_dir and renamed
+  // into place at the end, so a run killed half way leaves no corpus that looks whole (an
+  // empty out_dir, as a caller may make, is taken over).
+  std::error_code ignored;
+  if (std::filesystem::is_directory(out_dir, ignored) && std::filesystem::is_empty(out_dir, ignored))
+    std::filesystem::remove(out_dir, ignored);
+  if (out_dir.has_parent_path()) std::filesystem::create_directories(out_dir.parent_path());
+  base::AtomicOutputFolder folder(out_dir);
+  const std::filesystem::path& written = folder.temp_path();
+  std::filesystem::create_directories(written / "markers");
+  std::filesystem::create_directories(written / "audio");
+  std::filesystem::create_directories(written / "labels");
 
   const GestureTable table = DefaultGestureTable();
   GesturalModelOptions gestures = options.gestures;
@@ -304,18 +314,18 @@ SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationS
       entry.text = sentence.text;
       const std::filesystem::path c3d = std::filesystem::path("markers") / (id + ".c3d");
       const std::filesystem::path csv = std::filesystem::path("markers") / (id + ".csv");
-      if (options.write_c3d) corpus::WriteC3d(out_dir / c3d, track);
-      if (options.write_csv) corpus::WriteMarkerCsv(out_dir / csv, track);
+      if (options.write_c3d) corpus::WriteC3d(written / c3d, track);
+      if (options.write_csv) corpus::WriteMarkerCsv(written / csv, track);
       entry.files.markers = options.write_c3d ? c3d : options.write_csv ? csv : std::filesystem::path();
       entry.files.audio = std::filesystem::path("audio") / (id + ".wav");
-      corpus::WriteWav(out_dir / entry.files.audio, spoken.speech.audio);
+      corpus::WriteWav(written / entry.files.audio, spoken.speech.audio);
       corpus::Labels labels;
       labels.start_s = 0.0;
       labels.end_s = spoken.speech.audio.duration_s();
       labels.tiers.push_back(TierOf(std::string(corpus::kPhoneTierName), spoken.speech.phones));
       labels.tiers.push_back(TierOf("words", spoken.speech.words));
       entry.files.labels = std::filesystem::path("labels") / (id + ".TextGrid");
-      corpus::WriteTextGrid(out_dir / entry.files.labels, labels);
+      corpus::WriteTextGrid(written / entry.files.labels, labels);
       manifest.audio_rate_hz = spoken.speech.audio.rate_hz;
       manifest.utterances.push_back(entry);
 
@@ -326,7 +336,8 @@ SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationS
       summary.closures_fixed += gesture_summary.closures_fixed;
     }
   }
-  corpus::WriteCorpusManifest(out_dir, manifest);
+  corpus::WriteCorpusManifest(written, manifest);
+  folder.Commit();
   return summary;
 }
 

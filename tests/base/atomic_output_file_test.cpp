@@ -1,6 +1,8 @@
 #include "viaface/base/atomic_output_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <fstream>
 #include <string>
@@ -35,6 +37,30 @@ TEST_F(AtomicOutputFileTest, TemporaryIsAHiddenSiblingAndCommitRenamesIt) {
   EXPECT_TRUE(output.committed());
   EXPECT_EQ(FileContents(path), "new");
   EXPECT_FALSE(fs::exists(output.temp_path()));
+}
+
+// What a SIGKILLed run of this host left beside an output goes when the next run writes it; a
+// live process's temporaries, another host's (a shared folder) and other names' stay.
+TEST_F(AtomicOutputFileTest, StaleTemporariesOfDeadProcessesOfThisHostAreRemoved) {
+  const pid_t child = fork();
+  if (child == 0) _exit(0);
+  ASSERT_GT(child, 0);
+  waitpid(child, nullptr, 0);  // now a pid that no process has
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  const std::string dead = std::to_string(child) + "-" + host + "-0";
+  const std::string live = std::to_string(::getppid()) + "-" + host + "-0";
+  std::ofstream(dir_ / (".movie.mp4.tmp-" + dead)) << "half";
+  fs::create_directory(dir_ / (".movie.mp4.tmp-" + std::to_string(child) + "-" + host + "-7"));
+  std::ofstream(dir_ / (".movie.mp4.tmp-" + live)) << "running";
+  std::ofstream(dir_ / (".movie.mp4.tmp-" + std::to_string(child) + "-elsewhere-0")) << "other host";
+  std::ofstream(dir_ / (".other.mp4.tmp-" + dead)) << "other name";
+  { AtomicOutputFile output(dir_ / "movie.mp4"); }
+  EXPECT_FALSE(fs::exists(dir_ / (".movie.mp4.tmp-" + dead)));
+  EXPECT_FALSE(fs::exists(dir_ / (".movie.mp4.tmp-" + std::to_string(child) + "-" + host + "-7")));
+  EXPECT_TRUE(fs::exists(dir_ / (".movie.mp4.tmp-" + live)));
+  EXPECT_TRUE(fs::exists(dir_ / (".movie.mp4.tmp-" + std::to_string(child) + "-elsewhere-0")));
+  EXPECT_TRUE(fs::exists(dir_ / (".other.mp4.tmp-" + dead)));
 }
 
 TEST_F(AtomicOutputFileTest, UncommittedOutputIsRemovedAndTheOldFileKept) {

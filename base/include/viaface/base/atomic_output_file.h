@@ -7,7 +7,7 @@
 
 namespace viaface::base {
 
-/// The temporary is `DIR/.NAME.tmp-<pid>-<n>` in the final file's own folder (a rename within
+/// The temporary is TemporaryBeside(path), in the final file's own folder (a rename within
 /// one file system is atomic on POSIX). If the object dies uncommitted — an exception, an early
 /// return — the temporary is removed and any existing file at the final path is untouched.
 ///
@@ -37,6 +37,12 @@ class AtomicOutputFile {
   std::filesystem::path temp_path_;
   bool committed_ = false;
 };
+
+/// The temporary beside `final_path` for this process: `DIR/.NAME.tmp-<pid>-<host>-<n>`. First
+/// removes the temporaries of `final_path` that a killed run of this host left (their process
+/// is gone), so that a SIGKILL leaves no stale file beside an output once the next run makes it.
+/// The host keeps a shared folder's temporaries of live processes on other machines alone.
+std::filesystem::path TemporaryBeside(const std::filesystem::path& final_path);
 
 /// Bytes made in memory written to an AtomicOutputFile and committed at once. Throws InputError
 /// naming `path` (and the byte where writing stopped) on failure; `path` is then untouched.

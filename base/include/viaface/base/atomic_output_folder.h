@@ -6,7 +6,7 @@
 
 namespace viaface::base {
 
-/// The temporary is `PARENT/.NAME.tmp-<pid>-<n>`, created empty by the constructor. If the object
+/// The temporary is TemporaryBeside(path) (atomic_output_file.h), created empty by the constructor. If the object
 /// dies uncommitted, the temporary and everything in it is removed. The final folder is never
 /// overwritten: the constructor refuses one that exists, and Commit() one that appeared since.
 class AtomicOutputFolder {

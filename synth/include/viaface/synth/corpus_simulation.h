@@ -69,7 +69,8 @@ struct SimulationSummary {
 
 /// Writes out_dir/{markers,audio,labels}/ID.{c3d,csv,wav,TextGrid} and out_dir/corpus.json
 /// (the manifest, provenance simulated / "viaface corpus simulate" / kCorpusSimulatorVersion /
-/// seed). out_dir is created; a file it writes never replaces one partially (atomic writes).
+/// seed). out_dir is made all or nothing (a temporary folder beside it, renamed at the end); an
+/// existing out_dir that is not empty is refused (InputError), never overwritten.
 /// Deterministic: the same model, script and options give byte-identical files. Throws
 /// InputError for a sentence a front end cannot read (naming the sentence id).
 SimulationSummary SimulateCorpus(const face::FaceModel& model, const SimulationScript& script,
