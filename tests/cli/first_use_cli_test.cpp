@@ -41,18 +41,18 @@ TEST(MakeFixtures, TheDefaultCorpusCodexAndAcousticModelAreInTheTestCache) {
   EXPECT_TRUE(fs::is_regular_file(viaface::synth::EnsureDefaultAcousticModel(builtin, "en").path));
 }
 
-// Two `viaface say` started together on an empty cache (a fresh VIAFACE_CACHE): both make a
-// movie; the default corpus is made once, by one of them, while the other says it waits; the
-// cache then holds one corpus and no temporary.
-TEST(FirstUseCliTest, TwoSayProcessesOnAnEmptyCacheBothSucceedAndMakeTheCorpusOnce) {
+// Three `viaface say --audio face` started together on an empty cache (a fresh VIAFACE_CACHE):
+// each makes a movie; the default corpus, codex and acoustic model are each made once, by one of
+// them, while the others say they wait; the cache then holds one of each and no temporary.
+TEST(FirstUseCliTest, ThreeSayProcessesOnAnEmptyCacheAllSucceedAndMakeEachDefaultOnce) {
   const viaface::testing::ScratchFolder dir("first-use");
   const fs::path cache = dir / "cache";
   std::string script = "export VIAFACE_CACHE=";
   script += Quote(cache) + "\n";
-  for (const char* run : {"1", "2"}) {
+  for (const char* run : {"1", "2", "3"}) {
     const fs::path base = dir / (std::string("run") + run);
     std::string line = "(";
-    line += std::string(VIAFACE_BINARY) + " say 'The birch canoe slid on the smooth planks.' --size 160x120 -o " +
+    line += std::string(VIAFACE_BINARY) + " say 'The birch canoe slid on the smooth planks.' --audio face --size 160x120 -o " +
             Quote(base.string() + ".mp4") + " > " + Quote(base.string() + ".out") + " 2> " +
             Quote(base.string() + ".err") + "; echo $? > " + Quote(base.string() + ".rc") + ") &\n";
     script += line;
@@ -62,7 +62,7 @@ TEST(FirstUseCliTest, TwoSayProcessesOnAnEmptyCacheBothSucceedAndMakeTheCorpusOn
   ASSERT_EQ(std::system(("sh " + Quote(dir / "two.sh")).c_str()), 0);
 
   std::vector<std::string> errors;
-  for (const char* run : {"1", "2"}) {
+  for (const char* run : {"1", "2", "3"}) {
     const fs::path base = dir / (std::string("run") + run);
     errors.push_back(FileContents(base.string() + ".err"));
     EXPECT_EQ(FileContents(base.string() + ".rc"), "0\n") << "run " << run << ":\n" << errors.back();
@@ -74,14 +74,17 @@ TEST(FirstUseCliTest, TwoSayProcessesOnAnEmptyCacheBothSucceedAndMakeTheCorpusOn
   };
   EXPECT_EQ(count("viaface: made the default corpus (first use, "), 1);
   EXPECT_EQ(count("viaface: made the default en codex (first use, "), 1);
-  // The one that did not make the corpus waited for it.
-  const std::string& other = Says(errors[0], "made the default corpus") ? errors[1] : errors[0];
-  EXPECT_TRUE(Says(other, "viaface: waiting for another viaface process to make the default corpus")) << other;
+  EXPECT_EQ(count("viaface: made the default en acoustic model (first use, "), 1);
+  // The ones that did not make the corpus waited for it.
+  EXPECT_EQ(count("viaface: waiting for another viaface process to make the default corpus"), 2);
 
-  std::vector<std::string> corpora;
-  for (const auto& entry : fs::directory_iterator(cache / "corpus"))
-    if (entry.path().filename().string()[0] != '.') corpora.push_back(entry.path().filename().string());
-  EXPECT_EQ(corpora.size(), 1u);
+  // One artefact of each kind in the cache (the corpus folder holds the English and Japanese ones).
+  for (const auto& kind : fs::directory_iterator(cache)) {
+    std::vector<std::string> made;
+    for (const auto& entry : fs::directory_iterator(kind.path()))
+      if (entry.path().filename().string()[0] != '.' && entry.path().extension() != ".lock") made.push_back(entry.path().filename().string());
+    EXPECT_EQ(made.size(), 1u) << kind.path() << ": " << ::testing::PrintToString(made);
+  }
   for (const auto& entry : fs::recursive_directory_iterator(cache))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
 }
