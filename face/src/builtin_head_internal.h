@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,7 @@ struct PartBuild {
 struct HeadMesh {
   std::vector<Eigen::Vector3d> rest;
   std::vector<VertexInfo> info;
-  std::vector<PartBuild> parts;
+  std::deque<PartBuild> parts;  // a deque: Part() hands out references that must survive new parts
   BuiltinHeadLayout layout;
 
   int Add(const Eigen::Vector3d& p, VertexInfo vi) {

@@ -100,6 +100,7 @@ struct MovieWriter::State {
     if (format != nullptr) {
       if (format->pb != nullptr) avio_closep(&format->pb);
       avformat_free_context(format);
+      format = nullptr;  // RemoveTemporary looks at it (AddressSanitizer found the use after free)
     }
     RemoveTemporary();
   }

@@ -269,7 +269,8 @@ struct ZipMember {
 };
 
 void PutLe(std::string& out, std::uint32_t value, int bytes) {
-  for (int b = 0; b < bytes; ++b) out += static_cast<char>((value >> (8 * b)) & 0xFF);
+  // Bytes past the fourth are 0 (a 32-bit value in a wider field; shifting by 32 is undefined).
+  for (int b = 0; b < bytes; ++b) out += static_cast<char>(b < 4 ? (value >> (8 * b)) & 0xFF : 0);
 }
 
 std::string ZipOf(const ZipMember& m) {
@@ -329,6 +330,21 @@ std::string Deflate(const std::string& bytes) {
 // Runs `f` in a forked child whose address space may grow by at most `headroom_mib` MiB beyond
 // what it has now; the child first proves the limit holds (1 GiB cannot be allocated), then
 // returns f's exit code. 100: the limit did not hold; 101: f threw std::bad_alloc.
+// An address-space limit (RLIMIT_AS) cannot hold under AddressSanitizer, whose shadow memory
+// alone reserves terabytes: those tests skip there (tools/harden.sh's build).
+#if defined(__SANITIZE_ADDRESS__)
+#define VIAFACE_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VIAFACE_UNDER_ASAN 1
+#endif
+#endif
+#ifdef VIAFACE_UNDER_ASAN
+#define VIAFACE_SKIP_UNDER_ASAN() GTEST_SKIP() << "an address-space limit cannot be set under AddressSanitizer"
+#else
+#define VIAFACE_SKIP_UNDER_ASAN() static_cast<void>(0)
+#endif
+
 int InChildWithAddressSpaceLimit(std::size_t headroom_mib, const std::function<int()>& f) {
   const pid_t pid = ::fork();
   if (pid == 0) {
@@ -356,6 +372,7 @@ int InChildWithAddressSpaceLimit(std::size_t headroom_mib, const std::function<i
 // zip64 marker) is refused by name and size, in a process that could not allocate 4 GB anyway —
 // under a 256 MiB address-space headroom, where a reservation of the stated size would throw.
 TEST(FaceAssets, ZipMemberClaimingFourGigabytesIsRefusedWithoutAllocatingIt) {
+  VIAFACE_SKIP_UNDER_ASAN();
   const std::string zip = ZipOf({"bomb.target", 8, Deflate(std::string(4096, '\0')), 0xFFFFFFF0u, 0});
   const int code = InChildWithAddressSpaceLimit(256, [&] {
     const std::string error = ErrorOf([&] { face::ExtractZipMember(zip, "bomb.target", "bomb.zip"); });
@@ -373,6 +390,7 @@ TEST(FaceAssets, ZipMemberClaimingFourGigabytesIsRefusedWithoutAllocatingIt) {
 }
 
 TEST(FaceAssets, ZipMemberClaimingMoreThanItsCompressedSizeCanGiveIsRefusedBeforeInflating) {
+  VIAFACE_SKIP_UNDER_ASAN();
   // 200 MiB (within kMaxMemberBytes) from a few bytes: more than DEFLATE's 1032:1 allows.
   const std::string data = Deflate("tiny");
   const std::string zip = ZipOf({"ratio.target", 8, data, 200u << 20, 0});
@@ -387,6 +405,7 @@ TEST(FaceAssets, ZipMemberClaimingMoreThanItsCompressedSizeCanGiveIsRefusedBefor
 }
 
 TEST(FaceAssets, ZipMemberThatInflatesToMoreThanItClaimsIsCutOffAtTheStatedSize) {
+  VIAFACE_SKIP_UNDER_ASAN();
   // 64 MiB of zeros (about 64 KB deflated) stated as 1000 bytes: inflating stops at 1000 bytes and
   // the member is refused; with 32 MiB of address space to spare, inflating it whole could not fit.
   const std::string big(std::size_t{64} << 20, '\0');

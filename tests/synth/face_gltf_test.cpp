@@ -289,7 +289,9 @@ TEST(FaceGltfDataTest, ThePersonFaceCarriesItsTexturesAndFitsTheSizeTarget) {
   // samples), as JPEG; hair, brows, lashes and teeth need their alpha: PNG.
   std::map<std::string, std::string> mime;
   for (const auto& image : summary.image_data) mime[image.name] = image.mime_type;
-  for (const auto& [name, material] : std::map<std::string, std::string>{{"skin", "image/jpeg"}, {"hair", "image/png"}}) {
+  for (const auto& expected : std::map<std::string, std::string>{{"skin", "image/jpeg"}, {"hair", "image/png"}}) {
+    const std::string& name = expected.first;  // not a structured binding: clang 14 cannot capture one
+    const std::string& material = expected.second;
     const auto& materials = model.topology().materials;
     const auto m = std::find_if(materials.begin(), materials.end(), [&](const auto& x) { return x.name == name; });
     ASSERT_NE(m, materials.end()) << name;
