@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -78,12 +79,21 @@ TEST(FirstUseCliTest, ThreeSayProcessesOnAnEmptyCacheAllSucceedAndMakeEachDefaul
   // The ones that did not make the corpus waited for it.
   EXPECT_EQ(count("viaface: waiting for another viaface process to make the default corpus"), 2);
 
-  // One artefact of each kind in the cache (the corpus folder holds the English and Japanese ones).
+  // Each artefact once in the cache: one corpus (it holds the English and Japanese ones), one
+  // codex, one acoustic model, and one model of each face used (the said face and the built-in
+  // one the corpus is simulated with) — an artefact is NAME-KEY, so a second build of the same
+  // thing would be a second NAME.
   for (const auto& kind : fs::directory_iterator(cache)) {
-    std::vector<std::string> made;
-    for (const auto& entry : fs::directory_iterator(kind.path()))
-      if (entry.path().filename().string()[0] != '.' && entry.path().extension() != ".lock") made.push_back(entry.path().filename().string());
-    EXPECT_EQ(made.size(), 1u) << kind.path() << ": " << ::testing::PrintToString(made);
+    std::map<std::string, int> made;
+    for (const auto& entry : fs::directory_iterator(kind.path())) {
+      const std::string file = entry.path().filename().string();
+      if (file[0] == '.' || entry.path().extension() == ".lock") continue;
+      ++made[file.substr(0, file.rfind('-'))];
+    }
+    if (kind.path().filename() != "faces") {
+      EXPECT_EQ(made.size(), 1u) << kind.path() << ": " << ::testing::PrintToString(made);
+    }
+    for (const auto& [name, n] : made) EXPECT_EQ(n, 1) << kind.path() / name << " was made " << n << " times";
   }
   for (const auto& entry : fs::recursive_directory_iterator(cache))
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
