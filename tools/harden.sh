@@ -34,7 +34,7 @@ start=$SECONDS
 if ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
    VIAFACE_ASSETS="${VIAFACE_ASSETS:-}" ctest --test-dir "$asan" -L unit -j "$(nproc)" --output-on-failure \
    > "$root/build/logs/asan-unit.log" 2>&1; then
-  stage "unit tests under ASan + UBSan" "$(grep -o '[0-9]* tests passed[^,]*' "$root/build/logs/asan-unit.log" | tail -1 || echo ok)" $((SECONDS - start))
+  stage "unit tests under ASan + UBSan" "$(grep -o '[0-9]*% tests passed.*' "$root/build/logs/asan-unit.log" | tail -1 || echo ok)" $((SECONDS - start))
 else
   stage "unit tests under ASan + UBSan" "FAILED (build/logs/asan-unit.log)" $((SECONDS - start)); status=1
 fi
