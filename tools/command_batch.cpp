@@ -23,6 +23,7 @@
 #include "viaface/base/atomic_output_file.h"
 #include "viaface/base/checksum.h"
 #include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
 #include "viaface/corpus/audio.h"
 #include "viaface/synth/batch_item.h"
 #include "viaface/synth/batch_plan.h"
@@ -53,13 +54,6 @@ fs::path RecordPath(const fs::path& dir, const std::string& id) { return StateDi
 fs::path StatsPath(const fs::path& dir, const std::string& id) { return StateDir(dir) / "stats" / (id + ".json"); }
 fs::path WorkDir(const fs::path& dir, const std::string& id) { return StateDir(dir) / "work" / id; }
 
-std::string ReadText(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string SelfPath() { return fs::read_symlink("/proc/self/exe").string(); }
 
 // Runs argv with stdout and stderr appended to `log`; returns the wait status.
@@ -86,7 +80,7 @@ int RunLogged(const std::vector<std::string>& argv, const fs::path& log, pid_t* 
 }
 
 std::string LastLine(const fs::path& log) {
-  std::istringstream in(ReadText(log));
+  std::istringstream in(base::ReadWholeFile(log));
   std::string line, last;
   while (std::getline(in, line))
     if (!line.empty()) last = line;
@@ -100,12 +94,10 @@ std::string StatusText(int status) {
   return "exit code " + std::to_string(WEXITSTATUS(status));
 }
 
-// The source of an item, rendered by a child `viaface say` or `animate` into `work`.
-synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::path& work, bool sound_only,
-                                       const RenderArgs& render) {
+// The source of an item, rendered by a child `viaface say` or `animate` into work/source.mp4
+// (with say's side files beside it).
+void RenderSourceInto(const synth::BatchItem& item, const fs::path& work, bool sound_only, const RenderArgs& render) {
   fs::create_directories(work);
-  synth::RenderedSource out;
-  out.movie = work / "source.mp4";
   const std::string size = sound_only ? "160x120" : std::to_string(item.width) + "x" + std::to_string(item.height);
   std::vector<std::string> argv = {SelfPath(), "--quiet"};
   char fps[32];
@@ -114,14 +106,10 @@ synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::p
     std::string also = "wav,csv,textgrid";
     for (const auto& a : item.also)
       if (!sound_only && a != "csv" && a != "textgrid") also.append(",").append(a);
-    argv.insert(argv.end(), {"say", item.text, "--lang", item.lang, "--face", item.face, "--size", size, "--fps", fps,
-                             "--seed", std::to_string(item.seed), "--head", item.head, "--audio",
-                             item.condition == synth::StimulusCondition::kFaceAudio ? "face" : "tts", "--also", also,
-                             "--preset", sound_only ? "ultrafast" : render.preset});
+    argv.insert(argv.end(), {"say", item.text, "--lang", item.lang, "--audio",
+                             item.condition == synth::StimulusCondition::kFaceAudio ? "face" : "tts", "--also", also});
     if (!render.codex.empty()) argv.insert(argv.end(), {"--codex", render.codex});
     if (!render.acoustic_model.empty()) argv.insert(argv.end(), {"--acoustic-model", render.acoustic_model});
-    if (!item.view.empty()) argv.insert(argv.end(), {"--view", item.view});
-    if (!item.background.empty()) argv.insert(argv.end(), {"--background", item.background});
   } else {
     argv.push_back("animate");
     if (item.from_markers()) argv.insert(argv.end(), {"--markers", item.markers.string()});
@@ -129,18 +117,18 @@ synth::RenderedSource RenderSourceInto(const synth::BatchItem& item, const fs::p
     if (!item.audio.empty()) argv.insert(argv.end(), {"--audio", item.audio.string()});
     else argv.push_back("--no-audio");
     if (!item.labels.empty()) argv.insert(argv.end(), {"--labels", item.labels.string()});
-    argv.insert(argv.end(), {"--face", item.face, "--size", size, "--fps", fps, "--head", item.head, "--seed",
-                             std::to_string(item.seed), "--preset", sound_only ? "ultrafast" : render.preset});
-    if (!item.view.empty()) argv.insert(argv.end(), {"--view", item.view});
-    if (!item.background.empty()) argv.insert(argv.end(), {"--background", item.background});
   }
+  // What say and animate share.
+  argv.insert(argv.end(), {"--face", item.face, "--size", size, "--fps", fps, "--head", item.head, "--seed",
+                           std::to_string(item.seed), "--preset", sound_only ? "ultrafast" : render.preset});
+  if (!item.view.empty()) argv.insert(argv.end(), {"--view", item.view});
+  if (!item.background.empty()) argv.insert(argv.end(), {"--background", item.background});
   if (!render.assets.empty()) argv.insert(argv.end(), {"--assets", render.assets});
-  argv.insert(argv.end(), {"-o", out.movie.string()});
+  argv.insert(argv.end(), {"-o", (work / "source.mp4").string()});
   const fs::path log = work / "log.txt";
   const int status = RunLogged(argv, log);
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw InputError(item.id, argv[2], LastLine(log) + " (" + StatusText(status) + ")");
-  return out;
 }
 
 // What a source's render depends on: the items of a factorial plan share it across conditions
@@ -196,6 +184,17 @@ synth::RenderedSource RenderSource(const synth::BatchItem& item, bool sound_only
 
 // --- the worker: one item -------------------------------------------------------------------
 
+// The record of an item that could not be made.
+synth::StimulusRecord FailedRecord(const synth::BatchItem& item, const std::string& error) {
+  synth::StimulusRecord record;
+  record.id = item.id;
+  record.row = item.row;
+  record.parameters = synth::BatchItemParameters(item);
+  record.noise_seed = synth::NoiseSeed(item);
+  record.error = error;
+  return record;
+}
+
 void WriteJsonFile(const fs::path& path, const std::string& text) {
   fs::create_directories(path.parent_path());
   base::WriteFileAtomically(path, text + "\n");
@@ -216,12 +215,7 @@ int RunItem(const BatchArgs& args) {
       return RenderSource(i, sound_only, args.render, dir);
     });
   } catch (const std::exception& e) {
-    record = {};
-    record.id = item->id;
-    record.row = item->row;
-    record.parameters = synth::BatchItemParameters(*item);
-    record.noise_seed = synth::NoiseSeed(*item);
-    record.error = e.what();
+    record = FailedRecord(*item, e.what());
     code = 1;
     std::fprintf(stderr, "viaface: error: %s\n", e.what());
   }
@@ -244,7 +238,7 @@ bool AlreadyMade(const fs::path& dir, const synth::BatchItem& item) {
   if (!fs::is_regular_file(path)) return false;
   synth::StimulusRecord record;
   try {
-    record = synth::ParseStimulusRecord(ReadText(path), path.string());
+    record = synth::ParseStimulusRecord(base::ReadWholeFile(path), path.string());
   } catch (const InputError&) {
     return false;
   }
@@ -337,21 +331,18 @@ int RunBatch(const BatchArgs& args, const GlobalOptions& global) {
     bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0 && fs::is_regular_file(record_path);
     if (!fs::is_regular_file(record_path)) {
       // The worker died before it could say why: record that, with the last line of its log.
-      synth::StimulusRecord record;
-      record.id = item.id, record.row = item.row, record.parameters = synth::BatchItemParameters(item);
-      record.noise_seed = synth::NoiseSeed(item);
-      record.error = "worker " + StatusText(status) + ": " + LastLine(StateDir(dir) / "logs" / (item.id + ".log"));
-      WriteJsonFile(record_path, synth::FormatStimulusRecord(record));
+      const std::string error = "worker " + StatusText(status) + ": " + LastLine(StateDir(dir) / "logs" / (item.id + ".log"));
+      WriteJsonFile(record_path, synth::FormatStimulusRecord(FailedRecord(item, error)));
     }
     if (!ok) {
       ++failed;
-      const auto record = synth::ParseStimulusRecord(ReadText(record_path), record_path.string());
+      const auto record = synth::ParseStimulusRecord(base::ReadWholeFile(record_path), record_path.string());
       std::fprintf(stderr, "%sviaface: item %s (row %d) failed: %s\n", global.quiet ? "" : "\n", item.id.c_str(), item.row,
                    record.error.c_str());
       if (args.fail_fast) stop = true;
     }
     if (fs::is_regular_file(StatsPath(dir, item.id))) {
-      const auto stats = nlohmann::json::parse(ReadText(StatsPath(dir, item.id)));
+      const auto stats = nlohmann::json::parse(base::ReadWholeFile(StatsPath(dir, item.id)));
       peak_rss_kib = std::max({peak_rss_kib, stats.value("worker_rss_kib", 0L), stats.value("render_rss_kib", 0L)});
     }
     progress.Update(done, long(todo.size()), failed ? std::to_string(failed) + " failed" : std::string());
@@ -367,7 +358,7 @@ int RunBatch(const BatchArgs& args, const GlobalOptions& global) {
   for (const auto& item : items) {
     const fs::path path = RecordPath(dir, item.id);
     if (!fs::is_regular_file(path)) continue;
-    records.push_back(synth::ParseStimulusRecord(ReadText(path), path.string()));
+    records.push_back(synth::ParseStimulusRecord(base::ReadWholeFile(path), path.string()));
     if (!records.back().ok) {
       ++failures;
     } else if (made_now.count(item.id)) {
@@ -401,7 +392,7 @@ int MergeManifests(const std::vector<std::string>& dirs, const std::string& outp
     if (manifests.empty()) throw InputError(d, "", "no shard manifests (manifest.shard-I-of-N.jsonl) here");
     std::sort(manifests.begin(), manifests.end());
     for (const auto& m : manifests) {
-      std::istringstream in(ReadText(m));
+      std::istringstream in(base::ReadWholeFile(m));
       std::string line;
       for (int n = 1; std::getline(in, line); ++n) {
         if (line.empty()) continue;

@@ -25,8 +25,8 @@ corpus::Audio FitToDuration(corpus::Audio audio, double seconds) {
 
 // The final movie: the source's pictures (copied, or its first frame held for `still`), with
 // `sound` or none.
-void WriteStimulusMovie(const fs::path& source, const fs::path& output, const corpus::Audio* sound, bool still) {
-  const render::MovieInfo info = render::ProbeMovie(source);
+void WriteStimulusMovie(const fs::path& source, const render::MovieInfo& info, const fs::path& output,
+                        const corpus::Audio* sound, bool still) {
   render::MovieOptions options;
   if (sound != nullptr) options.audio_rate_hz = sound->rate_hz;
   if (still) {
@@ -172,7 +172,7 @@ StimulusRecord MakeStimulus(const BatchItem& item, const std::vector<BatchItem>&
 
   // Everything is made in the work folder first, then renamed into the batch folder together.
   const std::string movie_name = item.id + ".mp4";
-  WriteStimulusMovie(source.movie, work / movie_name, sound ? &*sound : nullptr,
+  WriteStimulusMovie(source.movie, info, work / movie_name, sound ? &*sound : nullptr,
                      item.condition == StimulusCondition::kAudio);
   std::vector<std::string> names = {movie_name};
   if (sound) {

@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
 #include "viaface/base/error.h"
+#include "viaface/base/file_reading.h"
 #include "viaface/base/utf8.h"
 
 namespace viaface::synth {
@@ -336,11 +336,7 @@ void ParseRow(const RawRow& row, const fs::path& base, const std::string& file, 
 }  // namespace
 
 std::vector<BatchItem> ReadBatchPlan(const fs::path& plan) {
-  std::ifstream in(plan, std::ios::binary);
-  if (!in) throw InputError(plan.string(), "", "cannot open the plan");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = base::ReadWholeFile(plan);
   const std::string file = plan.string();
   std::vector<std::string> problems;
   std::string extension = plan.extension().string();
